@@ -615,3 +615,110 @@ fn dynamic_te_record_round_trips_and_covers_whole_basic_periods() {
     assert!((h - r.mesh_harmonic(1).amplitude).abs() < 1e-4);
     let _ = (TH1, TH2);
 }
+
+/// Periodic steady state of `model` under `exc` at `speed` [Hz], balanced mean torques.
+fn periodic_at(
+    model: &Model,
+    exc: &MeshExcitation,
+    speed: f64,
+) -> gearfe::gear::dynamic::periodic::PeriodicSolution {
+    use gearfe::gear::dynamic::periodic;
+    let w0 = exc.load_n;
+    let n = exc.len();
+    let tr = periodic::Transfers::new(model, n, exc.revs as f64 / speed);
+    let t1 = vec![w0 * model.r1; n];
+    let t2 = vec![w0 * model.r2; n];
+    periodic::solve(&periodic::PeriodicProblem {
+        model,
+        transfers: &tr,
+        k: &exc.k_m_n_per_m,
+        y_s: &exc.y_s_m,
+        load_n: w0,
+        motor_torque: &t1,
+        load_torque: &t2,
+        contact_loss: false,
+        tol: 1e-12,
+    })
+    .unwrap()
+}
+
+/// rms(x - y_s) / rms(y_s - mean y_s).
+fn rel_to_static(x: &[f64], ys: &[f64]) -> f64 {
+    let d: Vec<f64> = x.iter().zip(ys).map(|(a, b)| a - b).collect();
+    dsp::rms_about_mean(&d) / dsp::rms_about_mean(ys)
+}
+
+#[test]
+fn quasi_static_limit_at_half_hertz_for_the_mesh_deflection() {
+    // Issue 6: at 0.5 Hz pinion speed the dynamic TE is within 2 % of the static TE. The static
+    // TE (gear::ste) is the flanks' approach along the line of action; its dynamic counterpart
+    // is the mesh deflection delta = x5 - x6 + r1 th1 - r2 th2, which at 0.5 Hz (mesh 16 Hz,
+    // far below the 287 Hz rolling mode) follows y_s: the mesh force varies only by what the
+    // couplings and supports resist, y_s / C with C ~ 5.7e-6 m/N >> 1/k_m, so the deviation is
+    // of order 1/(k_m C) = 6e-4 (estimate). Measured: 1.17e-3 (sinusoidal y_s), 5.6e-3 (the
+    // deck's rectangular wave, whose 18th harmonic meets the rolling mode); limit 2 %. The
+    // encoder TE y = r1 th1 - r2 th2 misses the lateral part (5.6 % at 16 Hz, see
+    // quasi_static_limit_dynamic_te_tends_to_static_te and docs/DTE.md 6.3).
+    let p = deck("thesis-steel.toml");
+    let w0 = p.mesh_load_n(40.0);
+    for exc in [
+        sinusoidal_excitation(64, 1e-6, w0, 3e8),
+        excitation_for(&p).unwrap().at_load(w0),
+    ] {
+        let sim = Simulator::new(p.clone(), exc.clone(), SolverSettings::default());
+        let model = sim.model(&DynEffects::default());
+        let sol = periodic_at(&model, &exc, 0.5);
+        let d = rel_to_static(&sol.delta_m, &exc.y_s_m);
+        assert!(d < 0.02, "{d}");
+        let h = |x: &[f64]| dsp::order_component(x, 1.0, 32.0).amplitude;
+        let ratio = h(&sol.delta_m) / h(&exc.y_s_m);
+        assert!((ratio - 1.0).abs() < 0.02, "{ratio}");
+        // And the limit is approached: at 0.05 Hz the encoder TE too (below the 6.3 Hz
+        // flywheel mode the drive train follows).
+        let slow = periodic_at(&model, &exc, 0.05);
+        // (Sinusoidal case only: the rectangular wave's harmonics reach the 34-59 Hz coupling
+        // modes even at 0.05 Hz.)
+        if exc.k_m_n_per_m.iter().all(|k| *k == exc.k_m_n_per_m[0]) {
+            let y = rel_to_static(&slow.te_m, &exc.y_s_m);
+            assert!(y < 0.02, "{y}");
+        }
+    }
+}
+
+#[test]
+fn static_te_solver_tables_drive_the_dynamic_model() {
+    // Issue 6 build: y_s(theta) and k_m(theta) come from the loaded static TE solver of issue 5
+    // (decks/dte/thesis-steel-rig.toml -> decks/rigs/thesis-steel-32-32.toml, with its flank
+    // errors). The excitation must carry the solver's tooth-mesh harmonic (the only change is
+    // the deck's r1 = 46.3 mm against the geometry's 46.290 mm: 2e-4) and is recomputed at the
+    // run torque.
+    use gearfe::gear::ste::{EvalOptions, SteModel, SteOptions};
+    let p = deck("thesis-steel-rig.toml");
+    let rig = gearfe::gear::Rig::load(
+        &Path::new(env!("CARGO_MANIFEST_DIR")).join("decks/rigs/thesis-steel-32-32.toml"),
+    )
+    .unwrap();
+    let sm = SteModel::new(&rig, &SteOptions::default()).unwrap();
+    for torque in [40.0, 70.0] {
+        let exc = gearfe::gear::dynamic::simulate::excitation_for_torque(&p, torque).unwrap();
+        // Same mesh load W0 = T / r1(deck) (the harmonic is load sensitive near 40 N m, where
+        // the flank errors partly cancel the elastic part: 2.5e-3 per 2e-4 of load).
+        let t_rig = p.mesh_load_n(torque) * rig.geometry.pinion.base_radius_m;
+        let st = sm
+            .evaluate(t_rig, &rig.all_effects(), &EvalOptions::fast())
+            .unwrap();
+        assert_eq!(exc.len(), st.theta_rad.len());
+        assert_eq!(exc.y_s_m, st.approach_m);
+        assert_eq!(exc.k_m_n_per_m, st.k_tangent_n_per_m);
+        let h_exc = dsp::order_component(&exc.static_te_arcsec(p.pinion_base_radius_m), 1.0, 32.0)
+            .amplitude;
+        let h_ste = st.mesh_harmonic_arcsec(1);
+        assert!(((h_exc - h_ste) / h_ste).abs() < 3e-4, "{h_exc} vs {h_ste}");
+        assert!(((exc.mean_stiffness() - st.mean_stiffness()) / st.mean_stiffness()).abs() < 1e-12);
+        // A run at 4 Hz below resonance amplifies the static harmonic mildly.
+        let sim = Simulator::new(p.clone(), exc, SolverSettings::default());
+        let r = run(&sim, 4.0, torque, &DynEffects::default());
+        let ratio = r.mesh_harmonic(1).amplitude / r.static_mesh_harmonic(1).amplitude;
+        assert!(ratio > 0.9 && ratio < 1.5, "{torque} N m: {ratio}");
+    }
+}

@@ -7,7 +7,7 @@ use crate::gear::dynamic::{
     fit, modal,
     params::DynParams,
     report,
-    simulate::{excitation_for, Method, Simulator, SolverSettings},
+    simulate::{excitation_for_torque, Method, Simulator, SolverSettings},
     sweep::{self, SweepRow},
     transient::{Duration, Integrator},
 };
@@ -120,7 +120,9 @@ pub fn run(a: &DteArgs) -> Result<Outcome, CliError> {
         return Ok(Outcome::Success);
     }
 
-    let excitation = excitation_for(&params).map_err(err)?;
+    // A rig-file source runs the static TE solver at the sweep torque.
+    let excitation =
+        excitation_for_torque(&params, a.torque.unwrap_or(params.pinion_torque_nm)).map_err(err)?;
     let method = match a.method {
         MethodArg::Periodic => Method::Periodic,
         MethodArg::Dopri5 => Method::Transient(Integrator::Dopri5 { rtol: a.rtol }),

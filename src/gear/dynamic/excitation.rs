@@ -188,6 +188,39 @@ impl MeshExcitation {
         })
     }
 
+    /// From the loaded static TE solver's tables (`gear::ste::SteResult::excitation`): the
+    /// tangent mesh stiffness k_m(theta) and the loaded static TE y_s(theta) = delta over its
+    /// basic period, at the solver's mesh load (thesis 7.2.2, Ozguven & Houser 1988).
+    pub fn from_static(
+        e: &crate::gear::ste::MeshExcitation,
+        pinion_teeth: u32,
+        gear_teeth: u32,
+    ) -> Result<MeshExcitation, ExcitationError> {
+        let n = e.y_s_m.len();
+        let revs = basic_period_revs(pinion_teeth, gear_teeth);
+        if n < 8 || e.k_m_n_per_m.len() != n || e.pinion_revs != revs as u64 {
+            return Err(ExcitationError(format!(
+                "static TE tables: {n} samples over {} pinion revs, expected >= 8 samples over \
+                 the {pinion_teeth}:{gear_teeth} basic period of {revs} revs",
+                e.pinion_revs
+            )));
+        }
+        if !e.k_m_n_per_m.iter().all(|k| k.is_finite() && *k > 0.0) {
+            return Err(ExcitationError(
+                "static TE tables: mesh stiffness must be finite and > 0 everywhere".into(),
+            ));
+        }
+        Ok(MeshExcitation {
+            pinion_teeth,
+            gear_teeth,
+            revs,
+            angle0_rad: e.pinion_angle_rad.first().copied().unwrap_or(0.0),
+            k_m_n_per_m: e.k_m_n_per_m.clone(),
+            y_s_m: e.y_s_m.clone(),
+            load_n: e.w0_n,
+        })
+    }
+
     /// The same mesh at another load: y_s' = y_s + (W' - W) / k (linear compliance).
     pub fn at_load(&self, load_n: f64) -> MeshExcitation {
         let mut e = self.clone();

@@ -205,12 +205,53 @@ pub fn excitation_for(p: &DynParams) -> Result<MeshExcitation, SimError> {
             )?;
             Ok(e.at_load(w))
         }
-        ExcitationSpec::Rig { path } => Err(SimError::Input(format!(
-            "{}: rig-file excitation needs the static TE solver (gear::ste), not available in \
-             this build; use source = \"te_record\" or \"rectangular\"",
-            path.display()
-        ))),
+        ExcitationSpec::Rig { .. } => excitation_for_torque(p, p.pinion_torque_nm),
     }
+}
+
+/// The deck's mesh excitation computed at `pinion_torque_nm`. For a rig-file source the static
+/// TE solver (`gear::ste`, the rig's errors and solver settings) is run at that torque, so the
+/// tables carry the load dependence of k_m and y_s exactly; the other sources are linear in load
+/// and are moved with [`MeshExcitation::at_load`].
+pub fn excitation_for_torque(
+    p: &DynParams,
+    pinion_torque_nm: f64,
+) -> Result<MeshExcitation, SimError> {
+    let ExcitationSpec::Rig { path } = &p.excitation else {
+        let mut q = p.clone();
+        q.pinion_torque_nm = pinion_torque_nm;
+        return excitation_for(&q);
+    };
+    let bad = |e: &dyn std::fmt::Display| SimError::Input(format!("excitation rig: {e}"));
+    let rig = crate::gear::Rig::load(path).map_err(|e| bad(&e))?;
+    let g = &rig.geometry;
+    if g.pinion.teeth != p.pinion_teeth || g.gear.teeth != p.gear_teeth {
+        return Err(SimError::Input(format!(
+            "{}: rig is {}:{}, the parameter set {}:{}",
+            path.display(),
+            g.pinion.teeth,
+            g.gear.teeth,
+            p.pinion_teeth,
+            p.gear_teeth
+        )));
+    }
+    let model = crate::gear::ste::SteModel::new(&rig, &crate::gear::ste::SteOptions::default())
+        .map_err(|e| bad(&e))?;
+    // The dynamic deck's r1 defines W0 = T / r1: solve the static TE at that mesh load (the
+    // rig's r_b1 may differ slightly from the deck's rounded r1).
+    let w0 = p.mesh_load_n(pinion_torque_nm);
+    let r = model
+        .evaluate(
+            w0 * g.pinion.base_radius_m,
+            &rig.all_effects(),
+            &crate::gear::ste::EvalOptions::fast(),
+        )
+        .map_err(|e| bad(&e))?;
+    Ok(MeshExcitation::from_static(
+        &r.excitation(),
+        p.pinion_teeth,
+        p.gear_teeth,
+    )?)
 }
 
 /// A parameter set with its excitation, ready to run many operating points.

@@ -275,3 +275,80 @@ fn peer_reference_static_decks_match_closed_forms() {
     }
     assert!(checked >= 10, "only {checked} decks checked");
 }
+
+#[test]
+fn lame_thick_cylinder_plane_strain_hexa8() {
+    // Lame solution for a thick cylinder under internal pressure, plane strain
+    // (Timoshenko & Goodier, Theory of Elasticity, 3rd ed., sec. 28):
+    // u_r(r) = p a^2 (1 + nu) / (E (b^2 - a^2)) ((1 - 2 nu) r + b^2 / r).
+    // Quarter ring 8 x 16 x 1 hexa8 (incompatible modes), PLOAD4 on the inner faces; the
+    // straight-edged inner facets carry slightly less load than the arc, so 1 % is the bound.
+    let (a, b, p) = (0.1, 0.2, 1.0e7);
+    let ur = |r: f64| {
+        p * a * a * (1.0 + NU) / (E * (b * b - a * a)) * ((1.0 - 2.0 * NU) * r + b * b / r)
+    };
+    let o = run("decks/verification/lame_thick_cylinder_hexa8.bdf");
+    assert_forces_balanced(&o);
+    let (nr, nt) = (8u32, 16u32);
+    let gid = |i: u32, j: u32| 1 + i + (nr + 1) * j;
+    let mut worst: f64 = 0.0;
+    for j in 0..=nt {
+        for (i, r) in [(0, a), (nr, b)] {
+            let d = disp(&o, gid(i, j));
+            let th = std::f64::consts::FRAC_PI_2 * j as f64 / nt as f64;
+            let radial = d[0] * th.cos() + d[1] * th.sin();
+            worst = worst.max(rel(radial, ur(r)));
+        }
+    }
+    assert!(worst < 0.01, "Lame u_r off by {:.3} %", worst * 100.0);
+}
+
+/// Peer golden files: the FE-core decks of `tests/golden/peer/make_core_decks.py` were run
+/// through MYSTRAN 18.0.0 (`run_mystran.py`, never from the tests) and their displacements
+/// committed. Same discrete formulations (CBAR Euler-Bernoulli, CELAS, full-integration hexa8
+/// and penta6, tetra4), so the codes must agree to MYSTRAN's printed precision: 1e-6 of the
+/// largest translation (rotation) of the deck.
+#[test]
+fn mystran_golden_core_decks() {
+    let names = [
+        "core_axial_bar_101",
+        "core_pinned_span_101",
+        "core_spring_chain_101",
+        "core_patch_hexa8_101",
+        "core_patch_penta6_101",
+        "core_patch_tetra4_101",
+        "core_space_frame_cords_101",
+    ];
+    for name in names {
+        let o = run(&format!("tests/golden/peer/decks/{name}.bdf"));
+        assert_balanced(&o);
+        let text = std::fs::read_to_string(format!("tests/golden/peer/{name}.json")).unwrap();
+        let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+        let peer = v["displacements"].as_object().unwrap();
+        assert!(!peer.is_empty());
+        let mut scale = [0.0f64; 2];
+        for vals in peer.values() {
+            for c in 0..6 {
+                let x = vals[c].as_f64().unwrap().abs();
+                scale[c / 3] = scale[c / 3].max(x);
+            }
+        }
+        for (gid, vals) in peer {
+            let ours = disp(&o, gid.parse().unwrap());
+            for c in 0..6 {
+                let s = scale[c / 3];
+                if s == 0.0 {
+                    continue;
+                }
+                let err = (ours[c] - vals[c].as_f64().unwrap()).abs() / s;
+                assert!(
+                    err < 1e-6,
+                    "{name} grid {gid} component {}: gearfe {:e} vs MYSTRAN {:e} ({err:e} of max)",
+                    c + 1,
+                    ours[c],
+                    vals[c].as_f64().unwrap()
+                );
+            }
+        }
+    }
+}

@@ -243,6 +243,41 @@ def patch(kind: str):
     return d
 
 
+def thick_cylinder(nr=8, nt=16, a=0.1, b=0.2, t=0.02, p=1.0e7):
+    # Lame thick cylinder under internal pressure p in plane strain (w = 0 on both z faces):
+    # u_r(r) = p a^2 (1 + nu) / (E (b^2 - a^2)) * ((1 - 2 nu) r + b^2 / r)
+    # (Timoshenko & Goodier, Theory of Elasticity, sec. 28). Quarter ring of hexa8, symmetry
+    # planes x = 0 and y = 0, PLOAD4 on the inner faces (positive p acts into the element).
+    d = Deck(101, "Lame thick cylinder, plane strain")
+    ur = lambda r: p * a * a * (1 + NU) / (E * (b * b - a * a)) * ((1 - 2 * NU) * r + b * b / r)
+    d.comment(f"thick_cylinder: quarter ring {nr}x{nt}x1 CHEXA, a={a} b={b} t={t}, p={p}, E={E} nu={NU}")
+    d.comment(f"closed form (Lame, plane strain): u_r(a) = {ur(a):.9e}, u_r(b) = {ur(b):.9e}")
+    case(d)
+    d.card("MAT1", 1, E, None, NU, RHO)
+    d.card("PSOLID", 1, 1)
+    gid = lambda i, j, k: 1 + i + (nr + 1) * (j + (nt + 1) * k)
+    for k in range(2):
+        for j in range(nt + 1):
+            th = 0.5 * math.pi * j / nt
+            for i in range(nr + 1):
+                r = a + (b - a) * i / nr
+                d.card("GRID", gid(i, j, k), None, r * math.cos(th), r * math.sin(th), t * k)
+    eid = 1
+    for j in range(nt):
+        for i in range(nr):
+            g = [gid(i, j, 0), gid(i + 1, j, 0), gid(i + 1, j + 1, 0), gid(i, j + 1, 0),
+                 gid(i, j, 1), gid(i + 1, j, 1), gid(i + 1, j + 1, 1), gid(i, j + 1, 1)]
+            d.card("CHEXA", eid, 1, *g)
+            if i == 0:
+                d.card("PLOAD4", 1, eid, p, None, None, None, gid(0, j, 0), gid(0, j + 1, 1))
+            eid += 1
+    allg = [gid(i, j, k) for k in range(2) for j in range(nt + 1) for i in range(nr + 1)]
+    d.card("SPC1", 1, 3, *allg)
+    d.card("SPC1", 1, 2, *[gid(i, 0, k) for k in range(2) for i in range(nr + 1)])
+    d.card("SPC1", 1, 1, *[gid(i, nt, k) for k in range(2) for i in range(nr + 1)])
+    return d
+
+
 def main():
     os.makedirs(OUT, exist_ok=True)
     decks = {
@@ -255,6 +290,7 @@ def main():
         "patch_penta6": patch("penta6"),
         "patch_tetra4": patch("tetra4"),
         "patch_tetra10": patch("tetra10"),
+        "lame_thick_cylinder_hexa8": thick_cylinder(),
     }
     full, _ = hexa_cantilever(isop="FULL", name="hexa8_cantilever_full")
     decks["hexa8_cantilever_full"] = full

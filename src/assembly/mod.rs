@@ -5,6 +5,7 @@ pub mod assemble;
 pub mod glue;
 pub mod loads;
 pub mod pattern;
+pub mod quality;
 
 pub use assemble::{assemble, element_action, DofFrame, ElemMatrix, ElementFailure};
 pub use glue::Library;

@@ -111,6 +111,12 @@ pub fn load_model(deck: &Path) -> Result<(Model, Diagnostics, SourceMap, f64), R
     }
     let (model, mdiags) = crate::model::build::build_model(&read.deck);
     diags.extend(mdiags);
+    if let Some(m) = &model {
+        let limits = crate::elements::quality::QualityLimits::default();
+        for d in crate::assembly::quality::check_model(m, &limits) {
+            diags.push(d);
+        }
+    }
     let parse_s = t0.elapsed().as_secs_f64();
     match model {
         Some(m) if !diags.has_errors() => Ok((m, diags, read.sources, parse_s)),

@@ -92,11 +92,17 @@ pub struct QualityWarning {
 
 impl std::fmt::Display for QualityWarning {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        // Skew and minimum angle are lower limits; the others upper limits.
+        let rel = match self.check {
+            QualityCheck::Skew | QualityCheck::MinInteriorAngle => "is below",
+            _ => "exceeds",
+        };
         write!(
             f,
-            "{} = {:.4} exceeds the limit {:.4}",
+            "{} = {:.4} {} the limit {:.4}",
             self.check.name(),
             self.value,
+            rel,
             self.limit
         )
     }

@@ -2,7 +2,7 @@
 """Run the shell decks of decks/ through MYSTRAN (via the team's peer.py wrapper) and write
 the displacements as golden JSON next to this script (one file per deck).
 
-    python3 run_mystran.py /work/peers/.venv/bin/python /work/peers/peer.py
+    python3 run_mystran.py PYTHON PEER.py [GLOB]   (GLOB default shell_*.bdf)
 
 Never called by the test suite: the tests only read the committed JSON.
 """
@@ -15,8 +15,9 @@ from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 py, peer = sys.argv[1], sys.argv[2]
+pattern = sys.argv[3] if len(sys.argv) > 3 else "shell_*.bdf"
 work = tempfile.mkdtemp(prefix="gearfe-mystran-")
-for deck in sorted((HERE / "decks").glob("*.bdf")):
+for deck in sorted((HERE / "decks").glob(pattern)):
     out = subprocess.run([py, peer, str(deck), "mystran"], capture_output=True, text=True,
                          env=dict(os.environ, PEER_WORK=work), check=True).stdout
     rows = [json.loads(line) for line in out.splitlines() if line.startswith("{")]

@@ -1,0 +1,434 @@
+//! Tooth compliance from FE (issue 10): C_B from the 3D single tooth + rim sector, C_c from
+//! the 2D plane-strain contact models, the tooth-compliance/1 file read back by the static TE
+//! solver. Coarse meshes (refine 1, the thesis' 35 points) keep every test to seconds; the
+//! refinement study is `#[ignore]`d (run it with `--ignored`; its table is in
+//! docs/VERIFICATION.md, "Tooth compliance").
+
+use gearfe::formats::compliance::ToothComplianceFile;
+use gearfe::gear::compliance::iso_mesh_stiffness;
+use gearfe::gear::fe_compliance::{self as fe, FeSpec, WheelRun};
+use gearfe::gear::geometry::{GearData, PairGeometry, WheelGeometry};
+use gearfe::gear::rig::Rig;
+use gearfe::gear::ste::{EvalOptions, SteModel, SteOptions};
+use gearfe::gear::tooth::{Section, SectionSpec, ToothProfile, DEFAULT_RACK_TIP_RADIUS_COEFF};
+use gearfe::gear::Wheel;
+use std::f64::consts::PI;
+use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
+
+fn rig(name: &str) -> Rig {
+    let p = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("decks/rigs")
+        .join(name);
+    Rig::load(&p).unwrap()
+}
+
+/// Thesis design load for C_c: 70 Nm (fig. 3.11).
+const DESIGN_TORQUE_NM: f64 = 70.0;
+
+fn steel_run() -> &'static (Rig, WheelRun) {
+    static RUN: OnceLock<(Rig, WheelRun)> = OnceLock::new();
+    RUN.get_or_init(|| {
+        let r = rig("thesis-steel-32-32.toml");
+        let run = fe::run_wheel(
+            &r,
+            Wheel::Pinion,
+            &FeSpec::default(),
+            DESIGN_TORQUE_NM,
+            5,
+            ("deck.bdf", "mesh.bdf"),
+            &|_| {},
+        )
+        .unwrap();
+        (r, run)
+    })
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("gearfe-compliance-{}-{name}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+#[test]
+fn iso6336_c_prime_and_weber_banaschek_single_pair_stiffness_thesis_steel() {
+    // Thesis steel tooth (module 3.0788 mm, 32 teeth, 20 deg, face 23.5 mm): the single-pair
+    // stiffness of two FE teeth (C_B under a uniform line load at the pitch-nearest profile
+    // point + C_c at 70 Nm, both teeth) against
+    // - ISO 6336-1:2006 clause 9 (method B), c' = c'_th C_M C_R C_B with q' from table 8
+    //   (gear-domain.md section 2.1): 12.97 N/(mm um) for 32:32, x = 0, solid blanks, x
+    //   E / E_steel = 210 / 206 for the rig's steel = 13.22;
+    // - Weber & Banaschek (1953) type tooth: energy-method bending/shear/compression on the
+    //   real profile + Sainsot et al. (2004) foundation + Weber's (1949) flattening to the
+    //   centre line (gear::compliance::tooth_parts, gear-domain.md section 2.3).
+    // Both within 20 % (issue 10).
+    let (r, run) = steel_run();
+    let ps = fe::pitch_summary(r, run);
+    let c_fe = ps.fe_pair_stiffness * 1e-9;
+    let c_iso = ps.iso_c_prime * 1e-9;
+    let c_web = ps.weber_pair_stiffness * 1e-9;
+    assert!(
+        (c_iso - 12.97 * 210.0 / 206.0).abs() < 0.02,
+        "ISO c' {c_iso}"
+    );
+    assert!(
+        (c_fe / c_iso - 1.0).abs() < 0.20,
+        "FE {c_fe:.3} vs ISO c' {c_iso:.3} N/(mm um)"
+    );
+    assert!(
+        (c_fe / c_web - 1.0).abs() < 0.20,
+        "FE {c_fe:.3} vs Weber-type {c_web:.3} N/(mm um)"
+    );
+    // Body part alone against the Weber-type tooth (same reference: the centre line).
+    let rb = ps.fe_body_m2_per_n / ps.weber_body_m2_per_n;
+    assert!((rb - 1.0).abs() < 0.25, "body FE / Weber-type = {rb:.3}");
+}
+
+#[test]
+fn c_b_symmetric_about_face_middle_without_the_shortcut() {
+    // Mirror symmetry of the mesh about z = b/2: C(a,f; c,g) = C(a,F-1-f; c,F-1-g) to 1e-6 of
+    // the largest entry, solved without the face-symmetry shortcut (all 35 loads); the
+    // shortcut then reproduces the full solve.
+    let r = rig("thesis-steel-32-32.toml");
+    let m = &r.pinion_material;
+    let full = fe::body_compliance(
+        &r.geometry,
+        Wheel::Pinion,
+        m,
+        &FeSpec {
+            use_symmetry: false,
+            ..FeSpec::default()
+        },
+        "sym",
+        &|_| {},
+    )
+    .unwrap();
+    let n = full.n();
+    let nf = full.deck.n_face;
+    let cmax = full.c.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+    let mirror = |i: usize| (i / nf) * nf + (nf - 1 - i % nf);
+    let mut worst: f64 = 0.0;
+    for i in 0..n {
+        for j in 0..n {
+            worst = worst.max((full.at(i, j) - full.at(mirror(i), mirror(j))).abs() / cmax);
+        }
+    }
+    assert!(worst < 1e-6, "face symmetry defect {worst:.3e}");
+    let (_, half) = steel_run();
+    let mut diff: f64 = 0.0;
+    for k in 0..n * n {
+        diff = diff.max((half.body.c[k] - full.c[k]).abs() / cmax);
+    }
+    assert!(diff < 1e-9, "shortcut vs full {diff:.3e}");
+    // 35 loads -> 20 solves with the shortcut (5 profile x 4 face positions).
+    assert_eq!(full.stats.solves, 35);
+    assert_eq!(half.body.stats.solves, 20);
+}
+
+#[test]
+fn c_b_maxwell_betti_and_shape() {
+    // Reciprocity holds exactly for displacements at the load points; C_B measures at the
+    // mid-plane points B, so it is only nearly symmetric (thesis eq. 3.6: the reader uses the
+    // symmetric part). Diagonal grows from root to tip (cantilever) and decays across the face.
+    let (_, run) = steel_run();
+    let b = &run.body;
+    let n = b.n();
+    let nf = b.deck.n_face;
+    let mut worst: f64 = 0.0;
+    for i in 0..n {
+        for j in 0..n {
+            let s = (b.at(i, i) * b.at(j, j)).sqrt();
+            worst = worst.max((b.at(i, j) - b.at(j, i)).abs() / s);
+        }
+    }
+    assert!(worst < 0.10, "asymmetry {worst:.3}");
+    let mid = nf / 2;
+    for a in 1..b.deck.n_profile {
+        assert!(b.at(a * nf + mid, a * nf + mid) > b.at((a - 1) * nf + mid, (a - 1) * nf + mid));
+    }
+    let a = 2;
+    assert!(b.at(a * nf + mid, a * nf + mid) > b.at(a * nf + mid, a * nf + mid + 1));
+    assert!(b.at(a * nf + mid, a * nf + mid + 1) > b.at(a * nf + mid, a * nf + mid + 3));
+}
+
+#[test]
+fn contact_compliance_vs_palmgren_johnson_weber_at_70_nm() {
+    // Fig. 3.11 analogue: the local approach of one tooth at 70 Nm (w = T / (r_b b) =
+    // 64.3 N/mm) at 5 positions from root to tip, against
+    // - Weber (1949): surface to the tooth centre line, plane strain (gear-domain.md 2.3(c)) --
+    //   the FE reference points (A to the mid-plane point B), so the closest match;
+    // - Johnson (Contact Mechanics 1985, eq. 5.33 form): approach of the cylinder's far field
+    //   at the centre of curvature rho, a deeper reference point -> larger;
+    // - Palmgren (1959) empirical roller formula (half the two-body approach): no reference
+    //   point of its own, between the two here.
+    let (r, run) = steel_run();
+    let c = &run.contact;
+    let g = &r.geometry;
+    let m = &r.pinion_material;
+    let w = c.line_load_n_per_m;
+    assert!((w - 70.0 / g.pinion.base_radius_m / 0.0235).abs() < 1e-6);
+    for (k, &rr) in c.radii_m.iter().enumerate() {
+        let s = g.s_at_radius(Wheel::Pinion, rr);
+        let rho = g.curvature_radius_at(Wheel::Pinion, s);
+        let refs = fe::hertz_refs(m, w, c.half_width_m[k], rho, c.h_centre_m[k], 0.0235);
+        let fe_c = c.compliance_m2_per_n[k];
+        assert!(
+            (fe_c / refs.weber - 1.0).abs() < 0.15,
+            "position {k}: FE {fe_c:.4e} vs Weber {:.4e}",
+            refs.weber
+        );
+        assert!(refs.johnson > refs.weber, "position {k}");
+    }
+    // Nonlinear in load: the approach per unit load falls with load (a grows as sqrt(w)).
+    let d = &c.deflection_m[2];
+    let l = &c.line_loads_n_per_m;
+    assert!(d[0] / l[0] > d[l.len() - 1] / l[l.len() - 1]);
+}
+
+#[test]
+fn local_part_relative_to_the_body_part() {
+    // Thesis: local (Hertzian) part below about 20 % of the body part. Here the local part
+    // of one tooth at 70 Nm is compared with its body compliance along the profile; with the
+    // Weber reference point (tooth centre line) it is larger near the root, where the body
+    // is stiff, and below 20 % towards the tip (docs/COMPLIANCE.md explains the difference:
+    // the thesis' 2D model measured B on a coarser mesh and at a different reference).
+    let (_, run) = steel_run();
+    let nf = run.body.deck.n_face;
+    let ratios: Vec<f64> = (0..run.body.deck.n_profile)
+        .map(|a| {
+            let q = run.body.line_load_compliance(a);
+            let r = run.body.deck.points[a * nf].radius_m;
+            let k = run
+                .contact
+                .radii_m
+                .iter()
+                .position(|x| (x - r).abs() < 1e-3)
+                .unwrap();
+            run.contact.compliance_m2_per_n[k] / q
+        })
+        .collect();
+    // Decreasing from root to tip; tip below 20 %.
+    for k in 1..ratios.len() {
+        assert!(ratios[k] < ratios[k - 1], "{ratios:?}");
+    }
+    assert!(*ratios.last().unwrap() < 0.20, "{ratios:?}");
+}
+
+#[test]
+fn ste_reads_fe_files_steel_and_nylon_mean_stiffness_vs_iso_c_gamma() {
+    // The static TE solver reads the emitted tooth-compliance/1 file; steel and nylon are
+    // separate FE runs (E from each rig, not scaled by hand). Mean mesh stiffness vs ISO
+    // 6336-1 c_gamma_alpha = c' (0.75 eps + 0.25) b (E-scaled by the ISO material factor
+    // E_mean / E_steel): steel within 25 % (issue 10). Nylon: ISO's linear E scaling does not
+    // hold for the Hertzian part (a ~ E^-1/2, so ln(2h/a) halves for E = 3.19 GPa and the
+    // E-normalised local compliance is about half of steel's), so the FE nylon pair is stiffer
+    // than E-scaled ISO; asserted within 40 % and explained in docs/COMPLIANCE.md. The body
+    // part itself scales exactly with (1 - nu^2) / E between the two runs.
+    let dir = tmp("ste");
+    let mut bodies = Vec::new();
+    for (name, tol) in [
+        ("thesis-steel-32-32.toml", 0.25),
+        ("thesis-nylon-32-32.toml", 0.40),
+    ] {
+        let r = rig(name);
+        let run = fe::run_wheel(
+            &r,
+            Wheel::Pinion,
+            &FeSpec::default(),
+            DESIGN_TORQUE_NM,
+            5,
+            ("deck.bdf", "mesh.bdf"),
+            &|_| {},
+        )
+        .unwrap();
+        let m = &r.pinion_material;
+        assert_eq!(run.file.material.youngs_modulus_pa, m.youngs_modulus_pa);
+        bodies.push(
+            run.body.line_load_compliance(2) * m.youngs_modulus_pa
+                / (1.0 - m.poisson_ratio.powi(2)),
+        );
+        let p = dir.join(format!("{name}.json"));
+        run.file.write(&p).unwrap();
+        // The file parses and validates (exactly the format). The only remark allowed: C_B
+        // measured at the mid-plane points B is not exactly symmetric (reciprocity holds at
+        // the load points A); the reader uses its symmetric part.
+        let (back, warnings) = ToothComplianceFile::read(&p).unwrap();
+        assert!(
+            warnings.iter().all(|w| w.contains("not symmetric")),
+            "{warnings:?}"
+        );
+        assert_eq!(back.points.len(), 35);
+        let rf = fe::rig_with_files(&r, &p, &p).unwrap();
+        let model = SteModel::new(&rf, &SteOptions::default()).unwrap();
+        assert!(
+            model.warnings.iter().all(|w| w.contains("not symmetric")),
+            "{:?}",
+            model.warnings
+        );
+        let res = model
+            .evaluate(r.torque_nm(), &rf.all_effects(), &EvalOptions::fast())
+            .unwrap();
+        let iso = iso_mesh_stiffness(&r.geometry, &r.pinion_material, &r.gear_material);
+        let k = res.mean_stiffness();
+        eprintln!("{name}: FE-file mean mesh stiffness {k:.4e} N/m, ISO c_gamma {iso:.4e} N/m");
+        assert!(
+            (k / iso - 1.0).abs() < tol,
+            "{name}: FE-file mean mesh stiffness {k:.4e} vs ISO c_gamma {iso:.4e} N/m"
+        );
+    }
+    // Plane-strain scaling of the body part: E' C_B equal for steel and nylon (the 3D model
+    // is not exactly plane strain, so a small Poisson effect remains).
+    assert!((bodies[1] / bodies[0] - 1.0).abs() < 0.05, "{bodies:?}");
+}
+
+#[test]
+#[ignore = "refinement study (about a minute in the dev profile); table in docs/VERIFICATION.md"]
+fn c_b_converges_to_1pct_under_refinement() {
+    // Fig. 3.3 analogue: refine 2 -> 3 changes the pitch-point line-load body compliance and
+    // the mid-face C_B diagonal by less than 1 %.
+    let r = rig("thesis-steel-32-32.toml");
+    let rows = fe::convergence(&r, Wheel::Pinion, &FeSpec::default(), &[1, 2, 3], &|_| {}).unwrap();
+    for row in &rows {
+        eprintln!("{row:?}");
+    }
+    let (a, b) = (&rows[1], &rows[2]);
+    assert!((a.q_line_pitch / b.q_line_pitch - 1.0).abs() < 0.01);
+    assert!((a.c_diag_pitch_mid / b.c_diag_pitch_mid - 1.0).abs() < 0.01);
+}
+
+#[test]
+fn generated_decks_are_plain_small_field_and_parse() {
+    // pyNastran-readable: small-field GRID / CHEXA / CPENTA only in the mesh file, no
+    // large-field (`*`) cards anywhere.
+    let (_, run) = steel_run();
+    let mesh = &run.body.deck.mesh_text;
+    for l in mesh.lines().filter(|l| !l.starts_with('$')) {
+        let card = l.split_whitespace().next().unwrap_or("");
+        assert!(
+            ["GRID", "CHEXA", "CPENTA"].contains(&card) || l.starts_with('+'),
+            "{l}"
+        );
+        assert!(l.len() <= 80 && !card.ends_with('*'), "{l}");
+    }
+    assert!(run.body.deck.penta > 0 && run.body.deck.hexa > 0);
+    assert!(!run.body.deck.text.contains('*'));
+    assert!(!run.contact.sample_deck.contains('*'));
+    // The deck is what was solved: it builds again with 35 subcases.
+    let read = gearfe::deck::read_deck_str("body.bdf", &run.body.deck.text);
+    assert!(!read.diagnostics.has_errors());
+    let (m, d) = gearfe::model::build::build_model(&read.deck);
+    assert!(!d.has_errors());
+    assert_eq!(m.unwrap().subcases.len(), 35);
+}
+
+fn thesis_wheel() -> WheelGeometry {
+    PairGeometry::new(
+        &GearData::standard(32, 3.0788e-3, 0.0235),
+        &GearData::standard(32, 3.0788e-3, 0.0235),
+        None,
+    )
+    .unwrap()
+    .pinion
+}
+
+#[test]
+fn rack_generated_fillet_meets_the_involute() {
+    // The last trochoid sample is generated by the rack round's tangent point with the
+    // straight rack flank, which also generates the involute there: the half tooth angle of
+    // the fillet equals the involute's psi(r) = pi/(2z) + 2x tan(a)/z + inv(a) - inv(a_r).
+    let w = thesis_wheel();
+    let p = ToothProfile::new(&w, DEFAULT_RACK_TIP_RADIUS_COEFF).unwrap();
+    let (r, psi) = p.fillet_half_angle_samples();
+    let rl = *r.last().unwrap();
+    let pl = *psi.last().unwrap();
+    assert!(
+        (pl - w.half_tooth_angle(rl)).abs() < 1e-9,
+        "{pl} vs {}",
+        w.half_tooth_angle(rl)
+    );
+    assert!(p.form_radius_m > w.base_radius_m && p.form_radius_m < w.pitch_radius_m);
+    assert!((r[0] - w.root_radius_m).abs() < 1e-9);
+    // Root land: the fillet leaves the root circle inside half the pitch angle.
+    assert!(p.root_fillet_half_angle_rad < PI / 32.0);
+}
+
+#[test]
+fn load_normal_is_tangent_to_the_base_circle() {
+    let w = thesis_wheel();
+    let p = ToothProfile::new(&w, 0.38).unwrap();
+    let rr = w.pitch_radius_m;
+    let n = p.load_normal(rr);
+    let q = p.flank_point(rr);
+    // Line of action: the normal line's distance from the centre is r_b.
+    let d = (q[0] * n[1] - q[1] * n[0]).abs();
+    assert!((d - w.base_radius_m).abs() < 1e-9);
+    assert!(n[0] < 0.0);
+    let yb = p.centre_point_y(rr);
+    assert!(yb > w.root_radius_m && yb < rr);
+}
+
+#[test]
+fn section_mesh_area_equals_tooth_plus_rim_sector() {
+    // Area of the section mesh vs the integral of 2 psi(R) R dR over the tooth plus the rim
+    // sector (closed form), to 0.5 %.
+    let w = thesis_wheel();
+    let p = ToothProfile::new(&w, 0.38).unwrap();
+    let spec = SectionSpec {
+        across: 8,
+        tooth_rows: 14,
+        rim_first_step_m: None,
+        rim_ratio: 1.3,
+        rim_extra_pitches: 0.0,
+        rim_depth_m: 3.0 * w.module_m,
+        key_radii_m: vec![w.pitch_radius_m],
+        focus: None,
+    };
+    let s = Section::build(&p, &spec).unwrap();
+    assert!(s.flank_node(w.pitch_radius_m).is_some());
+    let (rf, ra) = (w.root_radius_m, w.tip_radius_m);
+    let rim = PI / 32.0 * (rf * rf - (rf - spec.rim_depth_m).powi(2));
+    let n = 4000;
+    let tooth: f64 = (0..n)
+        .map(|k| {
+            let rr = rf + (ra - rf) * (k as f64 + 0.5) / n as f64;
+            2.0 * p.half_angle(rr) * rr * (ra - rf) / n as f64
+        })
+        .sum();
+    let a = s.area();
+    assert!(
+        ((a - rim - tooth) / (rim + tooth)).abs() < 5e-3,
+        "{a} {rim} {tooth}"
+    );
+    assert!(!s.tris.is_empty());
+    // Side blocks add exactly 2 extra pitch sectors of rim (one pitch each side).
+    let wide = Section::build(
+        &p,
+        &SectionSpec {
+            rim_extra_pitches: 1.0,
+            ..spec.clone()
+        },
+    )
+    .unwrap();
+    let extra = 2.0 * 2.0 * PI / 32.0 * 0.5 * (rf * rf - (rf - spec.rim_depth_m).powi(2));
+    assert!(((wide.area() - a - extra) / extra).abs() < 5e-3);
+    let f = Section::build(
+        &p,
+        &SectionSpec {
+            focus: Some((w.pitch_radius_m, 2e-5)),
+            ..spec
+        },
+    )
+    .unwrap();
+    assert!(f.nodes.len() > s.nodes.len());
+}
+
+#[test]
+fn hertz_pressure_nodal_forces_sum_to_the_line_load() {
+    let t: Vec<f64> = (-20..=20).map(|k| k as f64 * 0.01).collect();
+    let f = fe::hertz_nodal(&t, 0.1, 50.0);
+    let s: f64 = f.iter().sum();
+    assert!((s - 50.0).abs() < 1e-9);
+    assert!((f[10] - f[30]).abs() < 1e-9 * s);
+    assert!(f[20] >= f[19]);
+    assert_eq!(f[0], 0.0);
+}

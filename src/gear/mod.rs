@@ -20,6 +20,7 @@ pub mod compliance;
 pub mod dynamic;
 pub mod effects;
 pub mod fe_compliance;
+pub mod gearbox;
 pub mod geometry;
 pub mod report;
 pub mod rig;

@@ -1,0 +1,284 @@
+#![allow(clippy::needless_range_loop)]
+//! Overall gearbox model (thesis ch. 4): deck generation, welds, modes, classification,
+//! bearing-support stiffness, peer golden numbers.
+
+use gearfe::gear::gearbox::{
+    analysis::{self, ModeClass},
+    generate,
+    study::{self, THESIS_FE_HZ},
+    DeckOptions, GearboxConfig,
+};
+use std::path::Path;
+
+fn default_cfg() -> GearboxConfig {
+    GearboxConfig::read(Path::new("decks/gearbox/gearbox.toml")).expect("default gearbox file")
+}
+
+#[test]
+fn default_file_equals_built_in_defaults() {
+    // decks/gearbox/gearbox.toml lists every default explicitly; an empty file must agree.
+    let empty = GearboxConfig::parse(
+        Path::new("empty.toml"),
+        "format = \"gearfe-gearbox/1\"\nname = \"thesis-kind single-stage gearbox, steel 32:32\"\n",
+    )
+    .unwrap();
+    assert_eq!(empty, default_cfg());
+}
+
+#[test]
+fn bad_value_is_located() {
+    let text = "format = \"gearfe-gearbox/1\"\n[casing]\nside_plate_thickness_m = -0.003\n";
+    let e = GearboxConfig::parse(Path::new("bad.toml"), text).unwrap_err();
+    let msg = e.to_string();
+    assert!(msg.contains("bad.toml:3:1"), "{msg}");
+    assert!(msg.contains("casing.side_plate_thickness_m"), "{msg}");
+    let text = "format = \"gearfe-gearbox/1\"\n[patch]\nweld = \"glue\"\n";
+    let msg = GearboxConfig::parse(Path::new("bad.toml"), text)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        msg.contains("bad.toml:3:1") && msg.contains("patch.weld"),
+        "{msg}"
+    );
+    let text = "format = \"gearfe-gearbox/1\"\n[mounts]\nstiffness = 1.0\n";
+    let msg = GearboxConfig::parse(Path::new("bad.toml"), text)
+        .unwrap_err()
+        .to_string();
+    assert!(msg.contains("bad.toml:3"), "{msg}");
+}
+
+#[test]
+fn default_deck_parses_with_every_element_kind() {
+    let cfg = default_cfg();
+    let deck = generate(&cfg, DeckOptions::default());
+    let read = gearfe::deck::read_deck_str("gearbox.bdf", &deck.text);
+    assert!(!read.has_errors(), "{}", read.render());
+    let b = &read.deck.bulk;
+    assert_eq!(b.grids.len(), deck.n_grids);
+    // 2 shafts x 2 spans x 4 CBAR + 4 bores x 8 spokes, 2 CONM2, 1 mesh GENEL + 4 bearings x
+    // 8 radial GENELs, 4 pads x 3 CELAS2 + 2 couplings + 2 axial (locating bearings).
+    assert_eq!(b.cbars.len(), 16 + 32);
+    assert_eq!(b.conm2s.len(), 2);
+    assert_eq!(b.genels.len(), 1 + 32);
+    assert_eq!(b.celas2s.len(), 12 + 2 + 2);
+    assert!(b.cquad8s.len() > 20, "patch CQUAD8: {}", b.cquad8s.len());
+    assert!(b.cquad4s.len() > 1000);
+    // pin flags 56 at the bearing ends of every shaft
+    let pinned = b
+        .cbars
+        .iter()
+        .filter(|c| c.card.eid.0 < 910_000 && (c.pa.is_some() || c.pb.is_some()))
+        .count();
+    assert_eq!(pinned, 4);
+    // the mesh GENEL is k_m q q^T: its trace is k_m |q|^2 = k_m (2 + r1^2 + r2^2)
+    let mesh = b.genels.iter().find(|g| g.eid.0 == 920_001).unwrap();
+    let vals = mesh.matrix.values();
+    let k = gearfe::elements::genel::symmetric_from_lower_columns(6, vals).unwrap();
+    let g = &cfg.gears;
+    let expect = g.mesh_stiffness_n_per_m
+        * (2.0 + g.pinion_base_radius_m.powi(2) + g.gear_base_radius_m.powi(2));
+    assert!((k.trace() / expect - 1.0).abs() < 1e-6);
+    // rank one: the rolling motion of both gears (r1 th1 = -r2 th2, no translation) is free
+    let mut rolling = nalgebra::DVector::zeros(6);
+    rolling[2] = 1.0 / g.pinion_base_radius_m;
+    rolling[5] = -1.0 / g.gear_base_radius_m;
+    assert!((k.clone() * rolling).norm() < 1e-6 * g.mesh_stiffness_n_per_m);
+}
+
+#[test]
+fn weld_pattern_controls_the_duplicate_grids() {
+    // Fig. 4.4: unwelded patch grids are coincident duplicates; welded ones are shared.
+    let mut cfg = default_cfg();
+    let mut counts = Vec::new();
+    for w in ["continuous", "stitch", "none"] {
+        cfg.patch.weld = w.into();
+        let d = generate(&cfg, DeckOptions::default());
+        counts.push((d.duplicate_grids, d.welded_edge_grids));
+    }
+    assert!(
+        counts[0].0 < counts[1].0 && counts[1].0 < counts[2].0,
+        "{counts:?}"
+    );
+    assert_eq!(counts[2].1, 0);
+    // stitch 3 on / 3 off plus tacked corners: about half of the edge grids are welded
+    let ratio = counts[1].1 as f64 / counts[0].1 as f64;
+    assert!(ratio > 0.45 && ratio < 0.6, "{ratio}");
+}
+
+#[test]
+fn mass_matrix_carries_the_whole_gearbox_mass() {
+    // Rigid translation u = e_x: u^T M u = casing plates (rho t A) + shafts + gears, computed
+    // here from the geometry independently of the element kernels.
+    let cfg = default_cfg();
+    let deck = generate(&cfg, DeckOptions::default());
+    let a = analysis::assemble("gearbox.bdf", &deck.text).unwrap();
+    let mut u = vec![0.0; a.dofs.n_g()];
+    for (i, n) in a.model.nodes.iter().enumerate() {
+        let _ = n;
+        if let Some(g) = a.dofs.g_index(gearfe::ids::NodeIdx(i as u32), 2) {
+            u[g] = 1.0;
+        }
+    }
+    let uf = a.dofs.gather_f(&u);
+    let mu = analysis::sym_matvec(&a.pattern, &a.m, &uf);
+    let mass: f64 = uf.iter().zip(&mu).map(|(x, y)| x * y).sum();
+    let c = &cfg.casing;
+    let p = &cfg.patch;
+    let rho = c.density_kg_m3;
+    let (lx, ly, lz) = (c.length_x_m, c.width_y_m, c.height_z_m);
+    let boss_area =
+        4.0 * p.boss_half_width_m.powi(2) - std::f64::consts::PI * p.bore_radius_m.powi(2);
+    // O-grid: the bore circle is a 16-gon
+    let polygon = 16.0 / 2.0 * (2.0 * std::f64::consts::PI / 16.0).sin() * p.bore_radius_m.powi(2);
+    let boss_area_fe = 4.0 * p.boss_half_width_m.powi(2) - polygon;
+    let _ = boss_area;
+    let b = p.boss_half_width_m + p.margin_m;
+    let cdist = cfg.shafts.center_distance_m;
+    let patch_area = (2.0 * b + cdist) * 2.0 * b - 8.0 * p.boss_half_width_m.powi(2);
+    let casing = rho
+        * (2.0 * (ly * lz - 8.0 * p.boss_half_width_m.powi(2)) * c.bearing_plate_thickness_m
+            + 4.0 * boss_area_fe * p.boss_thickness_m
+            + 2.0 * patch_area * p.thickness_m
+            + 2.0 * lx * lz * c.side_plate_thickness_m
+            + lx * ly * (c.base_plate_thickness_m + c.top_plate_thickness_m));
+    let d = cfg.shafts.diameter_m;
+    let shafts = 2.0 * rho * std::f64::consts::PI * d * d / 4.0 * lx;
+    let gears = cfg.gears.pinion_mass_kg + cfg.gears.gear_mass_kg;
+    let expect = casing + shafts + gears;
+    assert!(
+        (mass / expect - 1.0).abs() < 1e-6,
+        "mass {mass} expected {expect}"
+    );
+}
+
+#[test]
+fn lanczos_spring_chain_closed_form() {
+    // 10 CONM2 of 2 kg on CELAS2 1000 N/m, fixed-free chain: omega_k = 2 sqrt(k/m)
+    // sin((2k-1) pi / (2 (2n+1))) (closed form; peers REPORT.md spring_chain_103:
+    // 0.531901, 1.58382, 2.60036 Hz).
+    let mut t = String::from("SOL 103\nCEND\nMETHOD = 1\nBEGIN BULK\nEIGRL,1,,,5\n");
+    t.push_str("GRID,100,,0.,0.,0.,,123456\n");
+    for i in 1..=10 {
+        t.push_str(&format!("GRID,{i},,{}.,0.,0.,,23456\n", i));
+        t.push_str(&format!("CONM2,{},{i},,2.\n", 100 + i));
+        let prev = if i == 1 { 100 } else { i - 1 };
+        t.push_str(&format!("CELAS2,{},1000.,{prev},1,{i},1\n", 200 + i));
+    }
+    t.push_str("ENDDATA\n");
+    let a = analysis::assemble("chain.bdf", &t).unwrap();
+    let sol = analysis::lanczos(&a, 3, -1.0).unwrap();
+    for (k, w2) in sol.omega2.iter().enumerate() {
+        let w = 2.0
+            * (1000.0f64 / 2.0).sqrt()
+            * ((2 * k + 1) as f64 * std::f64::consts::PI / (2.0 * 21.0)).sin();
+        let f = w2.sqrt() / (2.0 * std::f64::consts::PI);
+        let fe = w / (2.0 * std::f64::consts::PI);
+        assert!((f / fe - 1.0).abs() < 1e-9, "mode {k}: {f} vs {fe}");
+    }
+    assert!((sol.omega2[0].sqrt() / (2.0 * std::f64::consts::PI) - 0.531901).abs() < 1e-6);
+}
+
+#[test]
+fn default_modes_in_thesis_table_4_1_band() {
+    // Table 4.1 FE: casing plates 279, shaft 325, twist 387 Hz; done-when band 15 %.
+    let cfg = default_cfg();
+    let (run, _) = study::modal(&cfg, DeckOptions::default()).unwrap();
+    let got = [
+        run.first(ModeClass::CasingPlate),
+        run.first(ModeClass::Shaft),
+        run.first(ModeClass::Twist),
+    ];
+    for (k, g) in got.iter().enumerate() {
+        let f = g.unwrap_or_else(|| panic!("class {k} missing: {:?}", run.modes));
+        assert!(
+            (f / THESIS_FE_HZ[k] - 1.0).abs() < 0.15,
+            "class {k}: {f} Hz vs {}",
+            THESIS_FE_HZ[k]
+        );
+    }
+}
+
+#[test]
+fn celas_variant_matches_genel_deck() {
+    // The peer deck (CELAS for GENEL, CQUAD4 for CQUAD8) stays close to the GENEL deck: first
+    // 10 frequencies within 2 % (bearing coupling terms and the patch element differ).
+    let cfg = default_cfg();
+    let (g, _) = study::modal(&cfg, DeckOptions::default()).unwrap();
+    let (c, _) = study::modal(
+        &cfg,
+        DeckOptions {
+            genel_as_celas: true,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    for k in 0..10 {
+        let (a, b) = (g.modes[k].freq_hz, c.modes[k].freq_hz);
+        assert!((a / b - 1.0).abs() < 0.02, "mode {}: {a} vs {b}", k + 1);
+    }
+}
+
+#[test]
+fn mystran_golden_celas_deck_first_10() {
+    // tests/golden/gearbox_mystran.json: MYSTRAN 18.0.0 on decks/gearbox/gearbox-celas.bdf
+    // (SOL 103, Lanczos). Done-when: the first 10 frequencies to 1 %.
+    let text = std::fs::read_to_string("tests/golden/gearbox_mystran.json").unwrap();
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let golden: Vec<f64> = v["freq_hz"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
+    let deck = std::fs::read_to_string("decks/gearbox/gearbox-celas.bdf").unwrap();
+    let a = analysis::assemble("gearbox-celas.bdf", &deck).unwrap();
+    let sol = analysis::lanczos(&a, 10, -1000.0).unwrap();
+    for k in 0..10 {
+        let f = sol.omega2[k].sqrt() / (2.0 * std::f64::consts::PI);
+        assert!(
+            (f / golden[k] - 1.0).abs() < 0.01,
+            "mode {}: gearfe {f} MYSTRAN {}",
+            k + 1,
+            golden[k]
+        );
+    }
+}
+
+#[test]
+fn support_compliance_is_reciprocal() {
+    // Maxwell-Betti: the bearing compliance matrix is symmetric; rigid mounts only stiffen.
+    let cfg = default_cfg();
+    let s = study::support(&cfg).unwrap();
+    let c = s.through_mounts.compliance_m_per_n;
+    for i in 0..4 {
+        for j in 0..4 {
+            assert!((c[i][j] - c[j][i]).abs() <= 1e-9 * c[i][i].abs(), "{i}{j}");
+        }
+        assert!(s.rigid_mounts.direct_n_per_m[i] > s.through_mounts.direct_n_per_m[i]);
+    }
+    // the box is symmetric about x = L/2: bearings at x = 0 and x = L alike
+    let k = s.rigid_mounts.direct_n_per_m;
+    assert!(
+        (k[0] / k[1] - 1.0).abs() < 0.02 && (k[2] / k[3] - 1.0).abs() < 0.02,
+        "{k:?}"
+    );
+}
+
+#[test]
+fn committed_peer_deck_is_current() {
+    // The MYSTRAN golden numbers belong to decks/gearbox/gearbox-celas.bdf; regenerating it
+    // from the default file must give the same text (else re-run the peer).
+    let cfg = default_cfg();
+    let deck = generate(
+        &cfg,
+        DeckOptions {
+            genel_as_celas: true,
+            ..Default::default()
+        },
+    );
+    let committed = std::fs::read_to_string("decks/gearbox/gearbox-celas.bdf").unwrap();
+    assert!(
+        deck.text == committed,
+        "decks/gearbox/gearbox-celas.bdf is stale"
+    );
+}

@@ -2,7 +2,9 @@
 //! decks (every slot, model value, error), the TE-mode resonance speeds, and the quasi-static
 //! limit at 0.5 Hz.
 //!
-//! `cargo run --release --example dte_report`
+//! `cargo run --release --example dte_report [-- --timing]`: with `--timing` only the
+//! 41-speed x 2 s sweeps are run once each, printing wall time and process CPU time (Linux
+//! /proc/self/stat), so that the 2-core figure can be judged on a loaded machine.
 
 use gearfe::dsp;
 use gearfe::gear::dynamic::{
@@ -17,7 +19,78 @@ use gearfe::gear::dynamic::{
 use std::f64::consts::TAU;
 use std::path::Path;
 
+/// Process user + system CPU time [s] (Linux; 0 elsewhere).
+fn cpu_seconds() -> f64 {
+    let Ok(stat) = std::fs::read_to_string("/proc/self/stat") else {
+        return 0.0;
+    };
+    // Fields after the ")" of the command name: utime is the 12th, stime the 13th.
+    let rest = stat.rsplit(')').next().unwrap_or("");
+    let f: Vec<&str> = rest.split_whitespace().collect();
+    let tick = |i: usize| f.get(i).and_then(|v| v.parse::<f64>().ok()).unwrap_or(0.0);
+    (tick(11) + tick(12)) / 100.0
+}
+
+fn timing() {
+    use gearfe::gear::dynamic::{
+        simulate::Method,
+        sweep,
+        transient::{Duration, Integrator},
+    };
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("decks/dte");
+    let p = DynParams::read(&root.join("thesis-steel.toml")).expect("deck");
+    let speeds = sweep::parse_speeds("2:12:0.25").expect("speeds");
+    for (name, method, spm) in [
+        (
+            "dopri5 rtol 1e-6, 64/mesh",
+            Method::Transient(Integrator::Dopri5 { rtol: 1e-6 }),
+            None,
+        ),
+        (
+            "dopri5 rtol 1e-6, 16/mesh",
+            Method::Transient(Integrator::Dopri5 { rtol: 1e-6 }),
+            Some(16),
+        ),
+        (
+            "newmark, 64/mesh",
+            Method::Transient(Integrator::Newmark { substeps: 1 }),
+            None,
+        ),
+        ("periodic, 64/mesh", Method::Periodic, None),
+    ] {
+        let sim = Simulator::new(
+            p.clone(),
+            excitation_for(&p).expect("exc"),
+            SolverSettings {
+                method,
+                duration: Duration::Fixed { seconds: 2.0 },
+                samples_per_mesh: spm,
+                ..Default::default()
+            },
+        );
+        let (c0, t0) = (cpu_seconds(), std::time::Instant::now());
+        let r = sweep::sweep(&sim, &speeds, 40.0, &DynEffects::default(), &|| {});
+        let (wall, cpu) = (t0.elapsed().as_secs_f64(), cpu_seconds() - c0);
+        let evals: usize = r
+            .iter()
+            .map(|x| x.as_ref().map_or(0, |x| x.info.rhs_evals))
+            .sum();
+        println!(
+            "41 speeds x 2 s, {name}: wall {wall:.2} s, CPU {cpu:.2} s (2 idle cores: ~{:.2} s), \
+             {evals} rhs evaluations, h1 at 8 Hz {:.4} arcsec",
+            cpu / 2.0,
+            r[24]
+                .as_ref()
+                .map_or(f64::NAN, |x| x.mesh_harmonic(1).amplitude)
+        );
+    }
+}
+
 fn main() {
+    if std::env::args().any(|a| a == "--timing") {
+        timing();
+        return;
+    }
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("decks/dte");
     let names = [
         "thesis-steel.toml",

@@ -69,6 +69,10 @@ fn closed_form_torsional_mesh_mode_with_rigid_supports() {
     let (k, r, j): (f64, f64, f64) = (3.0e8, 0.0463, 0.0025);
     let want = (k * (r * r / j + r * r / j)).sqrt() / TAU;
     let got = ms.iter().map(|m| m.freq_hz).fold(0.0, f64::max);
+    eprintln!(
+        "torsional mesh mode 32:32: {got:.9} Hz vs {want:.9} Hz (rel {:.1e})",
+        (got - want) / want
+    );
     assert!(((got - want) / want).abs() < 1e-9, "{got} vs {want}");
     // Unequal wheels: 32:49-like radii and inertias.
     let mut p2 = free_pair();
@@ -81,6 +85,10 @@ fn closed_form_torsional_mesh_mode_with_rigid_supports() {
         .map(|m| m.freq_hz)
         .fold(0.0, f64::max);
     let want2 = (k * (r * r / j + 0.0709f64.powi(2) / 0.0131)).sqrt() / TAU;
+    eprintln!(
+        "torsional mesh mode unequal wheels: {got2:.9} Hz vs {want2:.9} Hz (rel {:.1e})",
+        (got2 - want2) / want2
+    );
     assert!(((got2 - want2) / want2).abs() < 1e-9, "{got2} vs {want2}");
 }
 
@@ -123,6 +131,11 @@ fn single_dof_forced_response_matches_closed_form_amplitude_and_phase() {
         .unwrap();
         let line = dsp::order_component(&sol.te_m, 1.0, 32.0);
         let want_amp = amp * h.norm();
+        eprintln!(
+            "SDOF {speed} Hz: periodic amplitude rel {:.1e}, phase {:.1e} rad",
+            (line.amplitude - want_amp) / want_amp,
+            line.phase - h.arg()
+        );
         assert!(
             ((line.amplitude - want_amp) / want_amp).abs() < 1e-6,
             "{speed} Hz: {} vs {want_amp}",
@@ -158,6 +171,11 @@ fn single_dof_forced_response_matches_closed_form_amplitude_and_phase() {
         )
         .unwrap();
         let lt = dsp::order_component(&t.te_m, 1.0, 32.0);
+        eprintln!(
+            "SDOF {speed} Hz: Newmark amplitude rel {:.1e}, phase {:.1e} rad",
+            (lt.amplitude - want_amp) / want_amp,
+            lt.phase - h.arg()
+        );
         assert!(
             ((lt.amplitude - want_amp) / want_amp).abs() < 2e-3,
             "{speed} Hz newmark {}",
@@ -338,6 +356,10 @@ fn collar_sweeps_resonate_where_the_te_mode_predicts_and_plain_sets_do_not() {
             .iter()
             .max_by(|a, b| a.mesh_harmonics_arcsec[0].total_cmp(&b.mesh_harmonics_arcsec[0]))
             .unwrap();
+        eprintln!(
+            "{name}: peak {} Hz ({:.3} arcsec, x{:.2} static), TE mode predicts {predicted:.3} Hz",
+            peak.speed_hz, peak.mesh_harmonics_arcsec[0], peak.mesh_harmonic_ratio
+        );
         assert!(
             (peak.speed_hz - predicted).abs() <= step,
             "{name}: peak {} vs {predicted}",
@@ -356,6 +378,11 @@ fn collar_sweeps_resonate_where_the_te_mode_predicts_and_plain_sets_do_not() {
         assert!(predicted > 8.0 + step, "{name}: {predicted}");
         let rows = sweep_rows(&p, &speeds);
         let h: Vec<f64> = rows.iter().map(|r| r.mesh_harmonics_arcsec[0]).collect();
+        eprintln!(
+            "{name}: TE mode predicts {predicted:.3} Hz; h1 {:.4} at 2 Hz .. {:.4} arcsec at 8 Hz",
+            h[0],
+            h[h.len() - 1]
+        );
         // No interior peak: the first mesh harmonic rises monotonically towards the resonance
         // above 8 Hz (thesis fig. 7.11: steel rises with speed).
         assert!(h.windows(2).all(|w| w[1] > w[0]), "{name}: {h:?}");
@@ -382,11 +409,19 @@ fn quasi_static_limit_dynamic_te_tends_to_static_te() {
         dsp::rms_about_mean(&d) / dsp::rms_about_mean(&r.static_te_m)
     };
     let r = run(&sim, 0.05, 40.0, &DynEffects::default());
+    eprintln!(
+        "encoder TE at 0.05 Hz: rms(y - y_s)/rms(y_s) = {:.2e}",
+        rel(&r)
+    );
     assert!(rel(&r) < 0.02, "0.05 Hz: {}", rel(&r));
     let r = run(&sim, 0.5, 40.0, &DynEffects::default());
     let ratio = r.mesh_harmonic(1).amplitude / r.static_mesh_harmonic(1).amplitude;
     let model = sim.model(&DynEffects::default());
     let h = modal::Receptance::new(&model).te_per_static_te(TAU * 16.0);
+    eprintln!(
+        "encoder TE at 0.5 Hz: mesh harmonic / static {ratio:.5}, receptance {:.5}",
+        h.norm()
+    );
     assert!((ratio - h.norm()).abs() < 1e-6, "{ratio} vs {}", h.norm());
     assert!((ratio - 0.944).abs() < 0.005, "{ratio}");
 }
@@ -431,27 +466,40 @@ fn periodic_solver_agrees_with_both_time_integrators() {
 
 #[test]
 fn halving_the_tolerance_changes_the_mesh_harmonic_below_0_1_percent() {
-    // Dormand-Prince error control: rtol 1e-6 vs 5e-7, 2 s simulated at 8 Hz (thesis run).
+    // Issue 6: Dormand-Prince error control, rtol 1e-6 vs 5e-7, 2 s simulated at 8 Hz (the
+    // thesis run length); the change of the first tooth-mesh harmonic must be < 0.1 %.
     let p = deck("thesis-steel.toml");
     let exc = excitation_for(&p).unwrap();
-    let h: Vec<f64> = [1e-6, 5e-7]
-        .iter()
-        .map(|&rtol| {
-            let sim = Simulator::new(
-                p.clone(),
-                exc.clone(),
-                SolverSettings {
-                    method: Method::Transient(Integrator::Dopri5 { rtol }),
-                    duration: Duration::Fixed { seconds: 2.0 },
-                    ..Default::default()
-                },
-            );
-            run(&sim, 8.0, 40.0, &DynEffects::default())
-                .mesh_harmonic(1)
-                .amplitude
-        })
-        .collect();
-    assert!(((h[1] - h[0]) / h[0]).abs() < 1e-3, "{h:?}");
+    // Also at a loose tolerance, where the error control sets every step (not the output
+    // grid): rtol 1e-4 vs 5e-5. The rhs counts show the tolerance acted.
+    for (a, b) in [(1e-6, 5e-7), (1e-4, 5e-5)] {
+        let r: Vec<RunResult> = [a, b]
+            .iter()
+            .map(|&rtol| {
+                let sim = Simulator::new(
+                    p.clone(),
+                    exc.clone(),
+                    SolverSettings {
+                        method: Method::Transient(Integrator::Dopri5 { rtol }),
+                        duration: Duration::Fixed { seconds: 2.0 },
+                        ..Default::default()
+                    },
+                );
+                run(&sim, 8.0, 40.0, &DynEffects::default())
+            })
+            .collect();
+        let h: Vec<f64> = r.iter().map(|r| r.mesh_harmonic(1).amplitude).collect();
+        eprintln!(
+            "rtol {a:e} -> {b:e}: mesh harmonic {:.6} -> {:.6} arcsec ({:.2e}); rhs evals {} -> {}",
+            h[0],
+            h[1],
+            (h[1] - h[0]) / h[0],
+            r[0].info.rhs_evals,
+            r[1].info.rhs_evals
+        );
+        assert!(r[1].info.rhs_evals > r[0].info.rhs_evals);
+        assert!(((h[1] - h[0]) / h[0]).abs() < 1e-3, "{h:?}");
+    }
 }
 
 #[test]
@@ -495,6 +543,7 @@ fn energy_of_an_undamped_free_run_is_conserved() {
         })
         .unwrap();
         let seconds = dt * steps as f64;
+        eprintln!("{integ:?}: energy drift {:.2e} per s", worst / seconds);
         assert!(
             worst / seconds < tol,
             "{integ:?}: drift {worst:.3e} over {seconds} s"
@@ -669,6 +718,7 @@ fn quasi_static_limit_at_half_hertz_for_the_mesh_deflection() {
         let model = sim.model(&DynEffects::default());
         let sol = periodic_at(&model, &exc, 0.5);
         let d = rel_to_static(&sol.delta_m, &exc.y_s_m);
+        eprintln!("mesh deflection at 0.5 Hz: rms(delta - y_s)/rms(y_s) = {d:.3e}");
         assert!(d < 0.02, "{d}");
         let h = |x: &[f64]| dsp::order_component(x, 1.0, 32.0).amplitude;
         let ratio = h(&sol.delta_m) / h(&exc.y_s_m);

@@ -88,6 +88,10 @@ fn perfect_rigid_involutes_give_zero_te() {
         )
         .unwrap();
     assert!(rigid.unloaded_approach_m.iter().all(|&d| d == 0.0));
+    eprintln!(
+        "rigid: max |TE| = {:.3e} arcsec",
+        rigid.te_arcsec.iter().fold(0.0f64, |a, t| a.max(t.abs()))
+    );
     assert!(
         rigid.te_arcsec.iter().all(|t| t.abs() < 1e-10),
         "{}",
@@ -135,6 +139,13 @@ fn thin_slice_constant_stiffness_gives_the_textbook_square_wave() {
     let dte = f / kp / 2.0 / g.pinion.base_radius_m * ARCSEC_PER_RAD;
     let h1 =
         2.0 * dte / std::f64::consts::PI * (std::f64::consts::PI * (g.contact_ratio - 1.0)).sin();
+    eprintln!(
+        "square wave: double-contact fraction {frac:.4} vs eps - 1 = {:.4}; h1 {:.4} vs {h1:.4} \
+         arcsec ({:+.2} %)",
+        g.contact_ratio - 1.0,
+        r.mesh_harmonic_arcsec(1),
+        100.0 * (r.mesh_harmonic_arcsec(1) / h1 - 1.0)
+    );
     assert!((r.mesh_harmonic_arcsec(1) - h1).abs() < 0.02 * h1);
 }
 
@@ -144,6 +155,13 @@ fn te_scales_with_load_for_perfect_gears_and_linear_compliance() {
     let m = model(&rig, 64);
     let a = eval(&m, 30.0, &[]);
     let b = eval(&m, 70.0, &[]);
+    let dev = a
+        .te_arcsec
+        .iter()
+        .zip(&b.te_arcsec)
+        .map(|(x, y)| (y / x - 70.0 / 30.0).abs())
+        .fold(0.0, f64::max);
+    eprintln!("load scaling: max |ratio - 7/3| = {dev:.2e}");
     for (x, y) in a.te_arcsec.iter().zip(&b.te_arcsec) {
         assert!((y / x - 70.0 / 30.0).abs() < 1e-9);
     }
@@ -174,6 +192,12 @@ fn exact_and_simplex_agree_on_thesis_steel_and_nylon() {
             .zip(&sx.te_arcsec)
             .map(|(a, b)| (a - b).abs())
             .fold(0.0, f64::max);
+        eprintln!(
+            "{f}: exact vs simplex max diff {:.4} % of p-p {pp:.4} arcsec; iterations {} vs {}",
+            100.0 * worst / pp,
+            ex.iterations,
+            sx.iterations
+        );
         assert!(
             worst < 1e-3 * pp,
             "{f}: max diff {worst} arcsec vs p-p {pp}"
@@ -203,6 +227,10 @@ fn iso6336_mean_mesh_stiffness_of_the_steel_32_32_pair() {
     let m = model(&rig, 64);
     let k = eval(&m, 50.0, &[]).mean_stiffness();
     let rel = k / k_iso - 1.0;
+    eprintln!(
+        "ISO 6336: k_mean {k:.4e} N/m vs c_gamma b {k_iso:.4e} N/m ({:+.1} %)",
+        100.0 * rel
+    );
     assert!(
         rel.abs() < 0.25,
         "k_mean {k:.4e} vs ISO {k_iso:.4e}: {:.1} %",
@@ -228,6 +256,7 @@ fn nylon_mesh_stiffness_scales_with_youngs_modulus() {
     // 8x wider, so relatively less contact compliance) within 20 % of the E ratio.
     let n = model(&Rig::load(&deck("thesis-nylon-32-32.toml")).unwrap(), 64);
     let ratio = eval(&n, 50.0, &[]).mean_stiffness() / k_s;
+    eprintln!("nylon/steel mean stiffness {ratio:.5} vs E ratio {e_ratio:.5}");
     assert!(
         ratio > e_ratio && ratio < 1.2 * e_ratio,
         "{ratio} vs {e_ratio}"
@@ -243,6 +272,7 @@ fn nylon_mesh_harmonic_rises_with_load_like_thesis_fig_6_15() {
         .iter()
         .map(|&t| eval(&m, t, &e).mesh_harmonic_arcsec(1))
         .collect();
+    eprintln!("nylon mesh harmonic 20..70 N m [arcsec]: {h:.4?}");
     assert!(h.windows(2).all(|w| w[1] > w[0]), "{h:?}");
     // Roughly proportional to load: the elastic part dominates for nylon.
     assert!((h[5] / h[0] - 3.5).abs() < 0.5, "{h:?}");
@@ -271,6 +301,13 @@ fn tip_relief_of_the_right_amount_lowers_the_mesh_harmonic_at_design_load() {
     };
     let h = |t: f64, e: &[Effect]| eval(&m, t, e).mesh_harmonic_arcsec(1);
     let at_design = h(t_design, std::slice::from_ref(&relief));
+    eprintln!(
+        "tip relief {:.2} um: h1 at design load {at_design:.4} vs unrelieved {:.4} arcsec \
+         ({:.1} %)",
+        amount * 1e6,
+        no.mesh_harmonic_arcsec(1),
+        100.0 * at_design / no.mesh_harmonic_arcsec(1)
+    );
     assert!(
         at_design < 0.35 * no.mesh_harmonic_arcsec(1),
         "{at_design} vs {}",
@@ -292,6 +329,10 @@ fn misalignment_lowers_mean_mesh_stiffness_once_the_face_is_partly_in_contact() 
         centre_slope_m_per_m: 0.0,
     };
     let tilted = eval(&m, 50.0, &[mis]);
+    eprintln!(
+        "misalignment 1/5000: mean stiffness {:+.1} %",
+        100.0 * (tilted.mean_stiffness() / aligned.mean_stiffness() - 1.0)
+    );
     assert!(tilted.mean_stiffness() < 0.95 * aligned.mean_stiffness());
     // Partly in contact: the face end with the positive gap (y > b/2) carries no load at some
     // roll positions (single contact keeps it closed, double contact opens it).
@@ -369,6 +410,7 @@ fn te_cases_v5_first_mesh_harmonic_within_3_db_after_stiffness_calibration() {
     }
     let s = (0.5 * (a + b)).exp();
     let w = worst(s);
+    eprintln!("v5: stiffness scale {s:.4}, worst first-harmonic error {w:.3} dB");
     assert!(
         w < 3.0,
         "worst first-harmonic error {w:.2} dB at stiffness scale {s:.3}"
@@ -401,10 +443,21 @@ fn thesis_misalignment_cases_1_in_500() {
         )
     };
     let (h, k) = change("thesis-steel-32-32.toml", 70.0, mis(0.002, 0.0));
+    eprintln!(
+        "steel, plane of action: h1 {:+.1} %, k {:+.1} %",
+        100.0 * h,
+        100.0 * k
+    );
     assert!(h > 1.0 && k < -0.4, "steel, plane of action: {h} {k}");
     let (h, k) = change("thesis-steel-32-32.toml", 70.0, mis(0.0, 0.002));
+    eprintln!(
+        "steel, plane of axes: h1 {:+.1} %, k {:+.1} %",
+        100.0 * h,
+        100.0 * k
+    );
     assert!(h > 0.3 && k < -0.2, "steel, plane of axes: {h} {k}");
     let (h, k) = change("thesis-nylon-32-32.toml", 40.0, mis(0.002, 0.0));
+    eprintln!("nylon, plane of action: h1 {:+.2e}, k {:+.2e}", h, k);
     assert!(h.abs() < 1e-3 && k.abs() < 1e-6, "nylon: {h} {k}");
 }
 

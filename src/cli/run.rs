@@ -68,6 +68,10 @@ pub struct RunOutput {
     pub results: RunResults,
     pub diagnostics: Diagnostics,
     pub sources: SourceMap,
+    /// Normal-modes solutions (SOL 103), for VTK output and callers.
+    pub modal: Vec<crate::solvers::modes::ModalSolution>,
+    /// The model (kept for mesh outputs).
+    pub model: Option<Model>,
 }
 
 /// A failed run: rendered diagnostics, plus the raw ones for tests.
@@ -211,6 +215,7 @@ pub fn run_deck(deck: &Path) -> Result<RunOutput, RunFailure> {
     let (model, mut diags, sources, parse_s) = load_model(deck)?;
     let lib = Library::for_model(&model);
     let sol = model.sol.unwrap_or(Sol::Statics);
+    let mut modal = Vec::new();
     let mut results = RunResults::new(
         deck.display().to_string(),
         model.title.clone(),
@@ -308,7 +313,40 @@ pub fn run_deck(deck: &Path) -> Result<RunOutput, RunFailure> {
             results.timing_s.insert("factor".into(), sol.timing.factor);
             results.timing_s.insert("solve".into(), sol.timing.solve);
         }
-        Sol::Modes | Sol::Nonlinear => {
+        Sol::Modes => {
+            let mut assemble = 0.0;
+            let mut t = crate::solvers::modes::ModeTiming::default();
+            for sc in &model.subcases {
+                let ms = crate::solvers::modes::solve_model(&model, sc, &lib)
+                    .map_err(|d| fail(d, &mut diags, &sources))?;
+                if modal.is_empty() {
+                    results.model = summary(&model, &ms.dofs, ms.nnz);
+                }
+                if ms.constraints.auto > 0 {
+                    diags.push(Diagnostic::note(
+                        "I3001",
+                        format!(
+                            "AUTOSPC constrained {} component(s) without stiffness at {} grid(s) (SPC set {})",
+                            ms.constraints.auto,
+                            ms.constraints.auto_grids,
+                            sc.spc.map_or("none".to_string(), |s| s.0.to_string())
+                        ),
+                    ));
+                }
+                assemble += ms.assemble_s;
+                t.analyse += ms.modes.timing.analyse;
+                t.factor += ms.modes.timing.factor;
+                t.iterate += ms.modes.timing.iterate;
+                t.post += ms.modes.timing.post;
+                results.subcases.push(modal_results(&model, sc, &ms));
+                modal.push(ms);
+            }
+            results.timing_s.insert("assemble".into(), assemble);
+            results.timing_s.insert("analyse".into(), t.analyse);
+            results.timing_s.insert("factor".into(), t.factor);
+            results.timing_s.insert("solve".into(), t.iterate + t.post);
+        }
+        Sol::Nonlinear => {
             return Err(fail(
                 vec![Diagnostic::error(
                     "E3100",
@@ -324,7 +362,72 @@ pub fn run_deck(deck: &Path) -> Result<RunOutput, RunFailure> {
         results,
         diagnostics: diags,
         sources,
+        modal,
+        model: Some(model),
     })
+}
+
+/// Eigenvalue table, Sturm check and (selected) shapes of one modal subcase.
+pub fn modal_results(
+    model: &Model,
+    sc: &crate::model::Subcase,
+    ms: &crate::solvers::modes::ModalSolution,
+) -> SubcaseResults {
+    use crate::output::results::{ModeRow, ModeShape, SturmRow};
+    let m = &ms.modes;
+    let mut out = SubcaseResults {
+        id: sc.id,
+        label: sc.label.clone(),
+        ..Default::default()
+    };
+    out.modes = (0..m.len())
+        .map(|i| ModeRow {
+            mode: i + 1,
+            eigenvalue: m.eigenvalues[i],
+            radians: m.radians(i),
+            frequency_hz: m.frequency_hz(i),
+            generalized_mass: m.generalized_mass[i],
+            generalized_stiffness: m.generalized_stiffness[i],
+            residual: m.residuals[i],
+        })
+        .collect();
+    out.sturm = Some(SturmRow {
+        shift: m.sturm.upper,
+        count_below_upper: m.sturm.count,
+        found: m.sturm.found,
+    });
+    if !sc.output.displacement.is_none() {
+        out.eigenvectors = ms
+            .shapes_g
+            .iter()
+            .enumerate()
+            .map(|(i, g)| ModeShape {
+                mode: i + 1,
+                frequency_hz: m.frequency_hz(i),
+                grids: grid_rows(model, &ms.dofs, g, |k| {
+                    sc.output.displacement.includes(model.nodes[k].id.0)
+                }),
+            })
+            .collect();
+    }
+    out.residual = m.residuals.iter().copied().reduce(f64::max);
+    let ex = &mut out.extra;
+    ex.insert(
+        "sturm_lower_bound".into(),
+        serde_json::json!(m.sturm.lower),
+    );
+    ex.insert("rigid_body_modes".into(), serde_json::json!(m.rigid_body_count()));
+    ex.insert("shifts".into(), serde_json::json!(m.shifts));
+    ex.insert("eigen_stats".into(), serde_json::json!(m.stats));
+    ex.insert("nnz_l".into(), serde_json::json!(m.nnz_l));
+    ex.insert(
+        "normalization".into(),
+        serde_json::json!(match ms.request.norm {
+            crate::solvers::modes::Norm::Mass => "MASS",
+            crate::solvers::modes::Norm::Max => "MAX",
+        }),
+    );
+    out
 }
 
 /// Write the selected formats into `dir`; returns the paths written (relative to `dir`).
@@ -365,6 +468,80 @@ pub fn write_outputs(
                         crate::output::csv::element_rows(sc.id, &group).as_bytes(),
                     )?;
                     written.push(name);
+                }
+            }
+        }
+    }
+    if formats.csv {
+        let mut shape_files: Vec<(u32, String)> = Vec::new();
+        for sc in &out.results.subcases {
+            if sc.modes.is_empty() {
+                continue;
+            }
+            let name = format!("{stem}_sc{}_eigenvalues.csv", sc.id);
+            let mut t = String::from(
+                "subcase,mode,eigenvalue_rad2_per_s2,radians_rad_per_s,cycles_hz,generalized_mass,generalized_stiffness,residual\n",
+            );
+            for m in &sc.modes {
+                t.push_str(&format!(
+                    "{},{},{:e},{:e},{:e},{:e},{:e},{:e}\n",
+                    sc.id,
+                    m.mode,
+                    m.eigenvalue,
+                    m.radians,
+                    m.frequency_hz,
+                    m.generalized_mass,
+                    m.generalized_stiffness,
+                    m.residual
+                ));
+            }
+            crate::fsio::write_file(&dir.join(&name), t.as_bytes())?;
+            written.push(name);
+            if !sc.eigenvectors.is_empty() {
+                let name = format!("{stem}_sc{}_mode_shapes.csv", sc.id);
+                let mut t = String::from("subcase,mode,frequency_hz,grid,cd,t1,t2,t3,r1,r2,r3\n");
+                for ms in &sc.eigenvectors {
+                    for g in &ms.grids {
+                        let v = g.values();
+                        t.push_str(&format!(
+                            "{},{},{:e},{},{},{:e},{:e},{:e},{:e},{:e},{:e}\n",
+                            sc.id, ms.mode, ms.frequency_hz, g.grid, g.cd, v[0], v[1], v[2], v[3], v[4], v[5]
+                        ));
+                    }
+                }
+                crate::fsio::write_file(&dir.join(&name), t.as_bytes())?;
+                written.push(name.clone());
+                shape_files.push((sc.id, name));
+            }
+        }
+        for (id, name) in shape_files {
+            if let Some(sc) = out.results.subcases.iter_mut().find(|s| s.id == id) {
+                sc.mode_shapes.push(name);
+            }
+        }
+    }
+    if formats.vtk {
+        if let Some(model) = &out.model {
+            for ms in &out.modal {
+                let vecs: Vec<Vec<[f64; 3]>> = ms
+                    .shapes_g
+                    .iter()
+                    .map(|g| crate::output::vtk::basic_translations(model, &ms.dofs, g))
+                    .collect();
+                let fields: Vec<crate::output::vtk::PointVectors> = vecs
+                    .iter()
+                    .enumerate()
+                    .map(|(i, v)| crate::output::vtk::PointVectors {
+                        name: format!("mode_{}_{:.6e}Hz", i + 1, ms.modes.frequency_hz(i)),
+                        values: v,
+                    })
+                    .collect();
+                let name = format!("{stem}_sc{}_modes.vtk", ms.subcase);
+                let text = crate::output::vtk::render(model, &out.results.title, &fields);
+                crate::fsio::write_file(&dir.join(&name), text.as_bytes())?;
+                written.push(name.clone());
+                if let Some(sc) = out.results.subcases.iter_mut().find(|s| s.id == ms.subcase) {
+                    sc.mode_shapes.push(name);
                 }
             }
         }

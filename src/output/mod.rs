@@ -3,5 +3,6 @@
 pub mod csv;
 pub mod f06;
 pub mod results;
+pub mod vtk;
 
 pub use results::RunResults;

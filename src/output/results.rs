@@ -67,6 +67,15 @@ pub struct SturmRow {
     pub found: usize,
 }
 
+/// One mode shape at the requested grids (DISPLACEMENT selection), grid CD frames,
+/// normalised as the EIGRL NORM says.
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct ModeShape {
+    pub mode: usize,
+    pub frequency_hz: f64,
+    pub grids: Vec<GridRow>,
+}
+
 /// Results of one subcase.
 #[derive(Clone, Debug, Serialize, Default)]
 pub struct SubcaseResults {
@@ -84,6 +93,9 @@ pub struct SubcaseResults {
     pub sturm: Option<SturmRow>,
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub mode_shapes: Vec<String>,
+    /// Mode shapes at the DISPLACEMENT-selected grids.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub eigenvectors: Vec<ModeShape>,
     pub element_forces: Vec<ElementRow>,
     pub stresses: Vec<ElementRow>,
     /// Extra per-solution data (e.g. gap states per increment), solution-specific.

@@ -1,14 +1,18 @@
 //! The factorization interface the drivers (statics, modes, nonlinear) use: analyse a
 //! [`Pattern`] once, factor values many times, solve one or many right-hand sides.
 //!
-//! Interim implementation on faer's supernodal Cholesky with its default ordering; the
-//! `cholesky` module (nested-dissection ordering, MAXRATIO check) takes over behind the same
-//! interface.
+//! faer's sparse Cholesky (supernodal or simplicial, chosen by faer from the flop count) with a
+//! METIS nested-dissection ordering ([`super::ordering`]) for matrices of order >=
+//! [`ND_MIN_ORDER`](super::ordering::ND_MIN_ORDER), AMD below. The same symbolic analysis
+//! serves the positive definite L L^T (statics) and the indefinite L D L^T of K - sigma M
+//! (shift-invert and Sturm counts in the modal solver).
 
+use super::ordering::{self, Ordering};
 use crate::assembly::Pattern;
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::sparse::linalg::cholesky::{
-    factorize_symbolic_cholesky, CholeskySymbolicParams, SymbolicCholesky, SymmetricOrdering,
+    factorize_symbolic_cholesky, CholeskySymbolicParams, SymbolicCholesky, SymbolicCholeskyRaw,
+    SymmetricOrdering,
 };
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMat};
 use faer::{Mat, Par, Side};
@@ -29,6 +33,7 @@ pub enum FactorError {
 pub struct SymbolicFactor {
     sym: SymbolicSparseColMat<usize>,
     inner: Arc<SymbolicCholesky<usize>>,
+    ordering: Ordering,
 }
 
 /// A numeric Cholesky factor L L^T = P A P^T.
@@ -47,19 +52,101 @@ fn par() -> Par {
 }
 
 impl SymbolicFactor {
+    /// Analyse with the default ordering (nested dissection, AMD for small matrices).
     pub fn analyze(pattern: &Pattern) -> Result<Self, FactorError> {
+        Self::analyze_with(pattern, Ordering::default())
+    }
+
+    /// Analyse with a chosen ordering.
+    pub fn analyze_with(pattern: &Pattern, ordering: Ordering) -> Result<Self, FactorError> {
         let sym = pattern.symbolic();
+        let ordering = if pattern.n() < ordering::ND_MIN_ORDER {
+            Ordering::Amd
+        } else {
+            ordering
+        };
+        let perm = match ordering {
+            Ordering::NestedDissection => Some(
+                ordering::nested_dissection(pattern)
+                    .map_err(|e| FactorError::Other(e.to_string()))?,
+            ),
+            Ordering::Amd => None,
+        };
+        let ord = match &perm {
+            Some(p) => SymmetricOrdering::Custom(faer::perm::PermRef::new_checked(
+                &p.fwd,
+                &p.inv,
+                pattern.n(),
+            )),
+            None => SymmetricOrdering::Amd,
+        };
         let inner = factorize_symbolic_cholesky(
             sym.as_ref(),
             Side::Lower,
-            SymmetricOrdering::Amd,
+            ord,
             CholeskySymbolicParams::default(),
         )
         .map_err(|e| FactorError::Other(format!("{e:?}")))?;
         Ok(SymbolicFactor {
             sym,
             inner: Arc::new(inner),
+            ordering,
         })
+    }
+
+    /// The ordering actually used.
+    pub fn ordering(&self) -> Ordering {
+        self.ordering
+    }
+
+    /// Order of the matrix.
+    pub fn n(&self) -> usize {
+        self.sym.nrows()
+    }
+
+    /// Numeric L D L^T factorization (no pivoting) of the symmetric, possibly indefinite
+    /// matrix `values` (lower triangle on the analysed pattern), e.g. K - sigma M.
+    pub fn factor_ldlt(&self, values: &[f64]) -> Result<LdltFactor, FactorError> {
+        let a = SparseColMatRef::new(self.sym.as_ref(), values);
+        let mut l_values = vec![0.0; self.inner.len_val()];
+        let p = par();
+        let mut mem = MemBuffer::new(
+            self.inner
+                .factorize_numeric_ldlt_scratch::<f64>(p, Default::default()),
+        );
+        let r = self.inner.factorize_numeric_ldlt(
+            &mut l_values,
+            a,
+            Side::Lower,
+            Default::default(),
+            p,
+            MemStack::new(&mut mem),
+            Default::default(),
+        );
+        if let Err(faer::linalg::cholesky::ldlt::factor::LdltError::ZeroPivot { index }) = r {
+            // Same index conventions as the L L^T error (1-based simplicial, 0-based
+            // supernodal; see `factor`).
+            let k = match self.inner.raw() {
+                SymbolicCholeskyRaw::Simplicial(_) => index.saturating_sub(1),
+                SymbolicCholeskyRaw::Supernodal(_) => index,
+            };
+            return Err(FactorError::NotPositiveDefinite {
+                equation: self.original_index(k),
+            });
+        }
+        let d = diagonal_of(&self.inner, &l_values);
+        Ok(LdltFactor {
+            symbolic: self.clone(),
+            l_values,
+            d,
+        })
+    }
+
+    fn original_index(&self, k: usize) -> usize {
+        match self.inner.perm() {
+            Some(perm) => perm.arrays().0.get(k).copied().unwrap_or(k),
+            None => k,
+        }
     }
 
     /// Numeric factorization of `values` (lower triangle on the analysed pattern).
@@ -87,16 +174,12 @@ impl SymbolicFactor {
                     // kernel and 0-based from the supernodal one; row i of P A P^T is row
                     // fwd[i] of A.
                     let k = match self.inner.raw() {
-                        faer::sparse::linalg::cholesky::SymbolicCholeskyRaw::Simplicial(_) => {
-                            index.saturating_sub(1)
-                        }
-                        faer::sparse::linalg::cholesky::SymbolicCholeskyRaw::Supernodal(_) => index,
+                        SymbolicCholeskyRaw::Simplicial(_) => index.saturating_sub(1),
+                        SymbolicCholeskyRaw::Supernodal(_) => index,
                     };
-                    let equation = match self.inner.perm() {
-                        Some(perm) => perm.arrays().0.get(k).copied().unwrap_or(k),
-                        None => k,
-                    };
-                    FactorError::NotPositiveDefinite { equation }
+                    FactorError::NotPositiveDefinite {
+                        equation: self.original_index(k),
+                    }
                 }
             });
         }
@@ -139,5 +222,103 @@ impl SymmetricFactor {
                 .solve_in_place_scratch::<f64>(b.ncols(), p),
         );
         llt.solve_in_place_with_conj(faer::Conj::No, b.as_mut(), p, MemStack::new(&mut mem));
+    }
+}
+
+/// D of an L D L^T factor, in factor (permuted) order. Simplicial storage keeps D_k as the
+/// first entry of column k; supernodal storage keeps it on the diagonal of each supernode's
+/// dense column-major block (rows = supernode columns + its off-diagonal pattern).
+fn diagonal_of(s: &SymbolicCholesky<usize>, l: &[f64]) -> Vec<f64> {
+    match s.raw() {
+        SymbolicCholeskyRaw::Simplicial(sp) => {
+            let cp = sp.col_ptr();
+            (0..s.nrows()).map(|k| l[cp[k]]).collect()
+        }
+        SymbolicCholeskyRaw::Supernodal(sn) => {
+            let mut d = Vec::with_capacity(s.nrows());
+            let (b, e) = (sn.supernode_begin(), sn.supernode_end());
+            let (cpv, cpr) = (sn.col_ptr_for_val(), sn.col_ptr_for_row_idx());
+            for k in 0..sn.n_supernodes() {
+                let ncols = e[k] - b[k];
+                let nrows = ncols + (cpr[k + 1] - cpr[k]);
+                for j in 0..ncols {
+                    d.push(l[cpv[k] + j * nrows + j]);
+                }
+            }
+            d
+        }
+    }
+}
+
+/// Inertia of a symmetric matrix: counts of negative, zero and positive eigenvalues.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize)]
+pub struct Inertia {
+    pub negative: usize,
+    pub zero: usize,
+    pub positive: usize,
+}
+
+/// A numeric L D L^T = P A P^T factor (unit lower L, diagonal D, no pivoting).
+#[derive(Clone, Debug)]
+pub struct LdltFactor {
+    symbolic: SymbolicFactor,
+    l_values: Vec<f64>,
+    d: Vec<f64>,
+}
+
+impl LdltFactor {
+    pub fn n(&self) -> usize {
+        self.d.len()
+    }
+
+    /// D in factor order.
+    pub fn d(&self) -> &[f64] {
+        &self.d
+    }
+
+    /// Inertia of A (Sylvester: that of D). For A = K - sigma M the number of negative pivots
+    /// is the number of eigenvalues below sigma (Sturm count).
+    pub fn inertia(&self) -> Inertia {
+        let mut i = Inertia::default();
+        for &d in &self.d {
+            if d < 0.0 {
+                i.negative += 1;
+            } else if d > 0.0 {
+                i.positive += 1;
+            } else {
+                i.zero += 1;
+            }
+        }
+        i
+    }
+
+    /// Smallest |D| relative to the largest (a conditioning indicator).
+    pub fn min_pivot_ratio(&self) -> f64 {
+        let max = self.d.iter().fold(0.0f64, |a, d| a.max(d.abs()));
+        let min = self.d.iter().fold(f64::INFINITY, |a, d| a.min(d.abs()));
+        if max > 0.0 {
+            min / max
+        } else {
+            0.0
+        }
+    }
+
+    /// Solve A X = B in place for a block of right-hand sides.
+    pub fn solve_in_place(&self, b: &mut Mat<f64>) {
+        let p = par();
+        let ldlt =
+            faer::sparse::linalg::cholesky::LdltRef::new(&self.symbolic.inner, &self.l_values);
+        let mut mem = MemBuffer::new(
+            self.symbolic
+                .inner
+                .solve_in_place_scratch::<f64>(b.ncols(), p),
+        );
+        ldlt.solve_in_place_with_conj(faer::Conj::No, b.as_mut(), p, MemStack::new(&mut mem));
+    }
+
+    pub fn solve(&self, b: &[f64]) -> Vec<f64> {
+        let mut m = Mat::<f64>::from_fn(b.len(), 1, |i, _| b[i]);
+        self.solve_in_place(&mut m);
+        (0..b.len()).map(|i| m[(i, 0)]).collect()
     }
 }

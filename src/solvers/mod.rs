@@ -2,6 +2,9 @@
 //! modes with a Sturm check, nonlinear gap statics.
 
 pub mod factor;
+pub mod lanczos;
+pub mod modes;
+pub mod ordering;
 pub mod statics;
 
 use crate::assembly::ElementFailure;

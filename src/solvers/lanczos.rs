@@ -1,0 +1,868 @@
+//! Shift-invert block Lanczos for K x = lambda M x (K, M symmetric, K positive semi-definite,
+//! M positive semi-definite), with Sturm-sequence proof that no eigenvalue in the requested
+//! window was missed.
+//!
+//! * Operator: Op = (K - sigma M)^-1 M, self-adjoint in the M inner product; its eigenvalues
+//!   theta = 1 / (lambda - sigma) are largest next to the shift. One L D L^T of K - sigma M
+//!   (no pivoting, [`LdltFactor`]) gives both the operator and the inertia (the number of
+//!   negative pivots = number of eigenvalues below sigma).
+//! * Block Lanczos with blocks of `block` vectors (multi-RHS solves cost little more than one;
+//!   blocks find multiplicities up to the block size directly), full M-reorthogonalisation
+//!   (classical Gram-Schmidt, twice) against all Lanczos vectors and against locked
+//!   (already accepted) eigenvectors. Dependent columns are dropped, so a Krylov space that
+//!   becomes invariant (tiny models) simply ends the run with exact Ritz pairs.
+//! * The starting block is Op applied to a pseudo-random block: it has no component in the
+//!   null space of M (massless DOFs), which keeps the M semi-inner product definite on the
+//!   Krylov space (Ericsson-Ruhe purification).
+//! * Convergence: the Ritz pair (theta, y = V s) has ||Op y - theta y||_M = ||B s_last||; it is
+//!   accepted when that is <= tol |theta|.
+//! * Outer loop: accepted pairs are locked; the run repeats at new shifts until the Sturm counts
+//!   prove completeness: for a range [lo, hi] found = n(hi) - n(lo); for the lowest ND,
+//!   n(mu) - n(lo) = found below mu for a point mu just above the ND-th eigenvalue.
+//! * Free-free models: K is singular, so the default shift is slightly negative (a tiny
+//!   fraction of the largest diagonal ratio K_ii / M_ii) when K alone cannot be factored
+//!   safely; rigid-body modes then come out as the eigenvalues next to the shift.
+
+use super::factor::{FactorError, LdltFactor, SymbolicFactor};
+use crate::assembly::Pattern;
+use faer::linalg::matmul::matmul;
+use faer::{Accum, Mat, MatMut, MatRef, Par, Side};
+use rayon::prelude::*;
+
+/// A symmetric matrix stored as its lower triangle on a [`Pattern`].
+#[derive(Clone, Copy, Debug)]
+pub struct SymCsc<'a> {
+    pub pattern: &'a Pattern,
+    pub values: &'a [f64],
+}
+
+impl SymCsc<'_> {
+    pub fn n(&self) -> usize {
+        self.pattern.n()
+    }
+
+    /// y = A x for one vector.
+    pub fn mul_vec(&self, x: &[f64], y: &mut [f64]) {
+        let (cp, ri, v) = (self.pattern.col_ptr(), self.pattern.row_idx(), self.values);
+        y.iter_mut().for_each(|y| *y = 0.0);
+        for j in 0..self.n() {
+            let xj = x[j];
+            let mut acc = 0.0;
+            for p in cp[j]..cp[j + 1] {
+                let i = ri[p];
+                let a = v[p];
+                if i == j {
+                    acc += a * xj;
+                } else {
+                    y[i] += a * xj;
+                    acc += a * x[i];
+                }
+            }
+            y[j] += acc;
+        }
+    }
+
+    /// Y = A X for a column-major block (columns in parallel).
+    pub fn mul_block(&self, x: &[f64], y: &mut [f64]) {
+        let n = self.n();
+        if n == 0 {
+            return;
+        }
+        y.par_chunks_mut(n)
+            .zip(x.par_chunks(n))
+            .for_each(|(yc, xc)| self.mul_vec(xc, yc));
+    }
+
+    /// Diagonal entries.
+    pub fn diagonal(&self) -> Vec<f64> {
+        (0..self.n())
+            .map(|j| self.values[self.pattern.diag_position(j)])
+            .collect()
+    }
+}
+
+/// Parameters of the eigensolver.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LanczosParams {
+    /// Block size (vectors per Lanczos step).
+    pub block: usize,
+    /// Convergence tolerance on ||Op y - theta y||_M / |theta|.
+    pub tol: f64,
+    /// Maximum number of shifts (factorizations used as operators).
+    pub max_shifts: usize,
+    /// Seed of the start blocks.
+    pub seed: u64,
+}
+
+impl Default for LanczosParams {
+    fn default() -> Self {
+        LanczosParams {
+            block: 6,
+            tol: 1e-10,
+            max_shifts: 12,
+            seed: 0x9E37_79B9_7F4A_7C15,
+        }
+    }
+}
+
+/// Which eigenvalues (lambda = omega^2) are wanted.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Window {
+    /// Lower bound (None: all, including rigid-body modes).
+    pub lo: Option<f64>,
+    /// Upper bound (None: no bound; then `count` must be given).
+    pub hi: Option<f64>,
+    /// At most this many, the lowest in [lo, hi].
+    pub count: Option<usize>,
+}
+
+/// Sturm-sequence check of a solution: `count` eigenvalues lie in [lo, upper) by the inertia of
+/// K - sigma M at both ends, and the solver found `found` there.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct SturmCheck {
+    pub lower: Option<f64>,
+    pub upper: f64,
+    pub count: usize,
+    pub found: usize,
+}
+
+impl SturmCheck {
+    pub fn passed(&self) -> bool {
+        self.count == self.found
+    }
+}
+
+/// Work counters.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+pub struct EigenStats {
+    /// Numeric factorizations (operators and Sturm counts).
+    pub factorizations: usize,
+    /// Shifts used as operators.
+    pub shifts: usize,
+    /// Block solves and the vectors they solved for.
+    pub block_solves: usize,
+    pub solved_vectors: usize,
+    /// Lanczos steps (blocks) over all runs.
+    pub steps: usize,
+    /// Seconds in numeric factorizations and in the Lanczos iterations.
+    pub factor_s: f64,
+    pub iterate_s: f64,
+}
+
+/// Eigenpairs sorted by eigenvalue, M-orthonormal vectors (columns, order n).
+#[derive(Clone, Debug)]
+pub struct EigenSolution {
+    pub values: Vec<f64>,
+    pub vectors: Mat<f64>,
+    pub sturm: SturmCheck,
+    pub stats: EigenStats,
+    /// The operator shifts used.
+    pub shifts: Vec<f64>,
+}
+
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum EigenError {
+    #[error("the mass matrix is zero: no eigenvalues")]
+    NoMass,
+    #[error("no upper frequency and no number of roots: nothing to compute")]
+    Unbounded,
+    #[error("factorization of K - sigma M failed at sigma = {sigma:e}: {error}")]
+    Factor { sigma: f64, error: FactorError },
+    #[error("K has {0} negative eigenvalue(s) below the lowest shift (unstable structure)")]
+    Negative(usize),
+    #[error("Sturm check failed after {shifts} shifts: {count} eigenvalues in the window, {found} found")]
+    Incomplete {
+        shifts: usize,
+        count: usize,
+        found: usize,
+    },
+}
+
+/// Simple xorshift for reproducible start blocks.
+struct Rng(u64);
+impl Rng {
+    fn next(&mut self) -> f64 {
+        let mut x = self.0;
+        x ^= x << 13;
+        x ^= x >> 7;
+        x ^= x << 17;
+        self.0 = x;
+        (x >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+    }
+}
+
+fn par() -> Par {
+    match rayon::current_num_threads() {
+        0 | 1 => Par::Seq,
+        n => Par::rayon(n),
+    }
+}
+
+fn view(data: &[f64], n: usize, cols: usize) -> MatRef<'_, f64> {
+    MatRef::from_column_major_slice(&data[..n * cols], n, cols)
+}
+
+fn view_mut(data: &mut [f64], n: usize, cols: usize) -> MatMut<'_, f64> {
+    MatMut::from_column_major_slice_mut(&mut data[..n * cols], n, cols)
+}
+
+/// Basis with its M-image, column-major.
+struct Basis {
+    n: usize,
+    cols: usize,
+    x: Vec<f64>,
+    mx: Vec<f64>,
+}
+
+impl Basis {
+    fn new(n: usize) -> Self {
+        Basis {
+            n,
+            cols: 0,
+            x: Vec::new(),
+            mx: Vec::new(),
+        }
+    }
+    fn push(&mut self, x: &[f64], mx: &[f64]) {
+        self.x.extend_from_slice(x);
+        self.mx.extend_from_slice(mx);
+        self.cols += 1;
+    }
+    fn col(&self, j: usize) -> &[f64] {
+        &self.x[j * self.n..(j + 1) * self.n]
+    }
+    /// W -= X (MX^T W), returns the coefficients (cols x w).
+    fn project_out(&self, w: &mut [f64], wc: usize) -> Mat<f64> {
+        let n = self.n;
+        let mut h = Mat::<f64>::zeros(self.cols, wc);
+        if self.cols == 0 || wc == 0 {
+            return h;
+        }
+        let p = par();
+        matmul(
+            h.as_mut(),
+            Accum::Replace,
+            view(&self.mx, n, self.cols).transpose(),
+            view(w, n, wc),
+            1.0,
+            p,
+        );
+        matmul(
+            view_mut(w, n, wc),
+            Accum::Add,
+            view(&self.x, n, self.cols),
+            h.as_ref(),
+            -1.0,
+            p,
+        );
+        h
+    }
+}
+
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+/// One operator: the L D L^T of K - sigma M.
+struct Operator<'a> {
+    fac: LdltFactor,
+    m: SymCsc<'a>,
+    sigma: f64,
+}
+
+impl Operator<'_> {
+    /// W = (K - sigma M)^-1 (M X) given M X.
+    fn apply_to_mx(&self, mx: &[f64], cols: usize, stats: &mut EigenStats) -> Vec<f64> {
+        let n = self.m.n();
+        let mut b = Mat::<f64>::from_fn(n, cols, |i, j| mx[j * n + i]);
+        self.fac.solve_in_place(&mut b);
+        stats.block_solves += 1;
+        stats.solved_vectors += cols;
+        let mut w = vec![0.0; n * cols];
+        for j in 0..cols {
+            for i in 0..n {
+                w[j * n + i] = b[(i, j)];
+            }
+        }
+        w
+    }
+}
+
+/// What one Lanczos run should collect.
+struct RunGoal {
+    lo: f64,
+    hi: f64,
+    /// Wanted new eigenvalues in [lo, hi] (lowest first).
+    need: usize,
+    max_dim: usize,
+}
+
+struct RunResult {
+    /// Converged pairs in [lo, hi]: (lambda, vector).
+    pairs: Vec<(f64, Vec<f64>)>,
+    /// Smallest eigenvalue estimate >= lo that did not converge (or converged outside).
+    next: Option<f64>,
+}
+
+/// M-orthonormalise the columns of `w` (given `mw` = M w) against `locked`, the Lanczos basis
+/// `v` and each other. Returns the kept columns, their M-images and the coefficient matrix
+/// R (kept x cols) with w_in = V_new R + (components along v, locked) (only the in-block part).
+fn orthonormalize(
+    w: &mut [f64],
+    cols: usize,
+    m: &SymCsc,
+    locked: &Basis,
+    v: &Basis,
+    base_norms: &[f64],
+) -> (Vec<f64>, Vec<f64>, Mat<f64>, Mat<f64>) {
+    let n = m.n();
+    // Two passes of classical Gram-Schmidt against everything already orthonormal.
+    let mut h_total = Mat::<f64>::zeros(v.cols, cols);
+    for _ in 0..2 {
+        locked.project_out(w, cols);
+        let h = v.project_out(w, cols);
+        for j in 0..cols {
+            for i in 0..v.cols {
+                h_total[(i, j)] += h[(i, j)];
+            }
+        }
+    }
+    let mut mw = vec![0.0; n * cols];
+    m.mul_block(w, &mut mw);
+    let mut kept: Vec<f64> = Vec::new();
+    let mut kept_m: Vec<f64> = Vec::new();
+    let mut r = Mat::<f64>::zeros(cols, cols);
+    let mut k = 0usize;
+    for c in 0..cols {
+        let (wc, mwc) = (&mut w[c * n..(c + 1) * n], &mut mw[c * n..(c + 1) * n]);
+        let mut coef = vec![0.0; k];
+        for _ in 0..2 {
+            for q in 0..k {
+                let (vq, mvq) = (&kept[q * n..(q + 1) * n], &kept_m[q * n..(q + 1) * n]);
+                let h = dot(mvq, wc);
+                coef[q] += h;
+                wc.iter_mut().zip(vq).for_each(|(a, b)| *a -= h * b);
+                mwc.iter_mut().zip(mvq).for_each(|(a, b)| *a -= h * b);
+            }
+        }
+        // The in-block coefficients belong to R even when the column is dropped (it is then
+        // a combination of the kept ones).
+        for (q, cq) in coef.iter().enumerate() {
+            r[(q, c)] = *cq;
+        }
+        let nrm2 = dot(wc, mwc);
+        if !(nrm2 > 0.0) || nrm2.sqrt() <= 1e-10 * base_norms[c] {
+            continue;
+        }
+        let nrm = nrm2.sqrt();
+        r[(k, c)] = nrm;
+        wc.iter_mut().for_each(|a| *a /= nrm);
+        mwc.iter_mut().for_each(|a| *a /= nrm);
+        kept.extend_from_slice(wc);
+        kept_m.extend_from_slice(mwc);
+        k += 1;
+    }
+    let r = Mat::<f64>::from_fn(k, cols, |i, j| r[(i, j)]);
+    (kept, kept_m, r, h_total)
+}
+
+fn m_norms(w: &[f64], n: usize, cols: usize, m: &SymCsc) -> Vec<f64> {
+    let mut mw = vec![0.0; n * cols];
+    m.mul_block(w, &mut mw);
+    (0..cols)
+        .map(|c| {
+            dot(&w[c * n..(c + 1) * n], &mw[c * n..(c + 1) * n])
+                .max(0.0)
+                .sqrt()
+        })
+        .collect()
+}
+
+/// One block Lanczos run at the operator's shift, deflated against `locked`.
+fn run(
+    op: &Operator,
+    locked: &Basis,
+    goal: &RunGoal,
+    params: &LanczosParams,
+    rng: &mut Rng,
+    stats: &mut EigenStats,
+) -> RunResult {
+    let n = op.m.n();
+    let b = params.block.max(1).min(n.saturating_sub(locked.cols).max(1));
+    // Start: Op applied to a random block (purified).
+    let r: Vec<f64> = (0..n * b).map(|_| rng.next()).collect();
+    let mut mr = vec![0.0; n * b];
+    op.m.mul_block(&r, &mut mr);
+    let mut w = op.apply_to_mx(&mr, b, stats);
+    let v = Basis::new(n);
+    let norms = m_norms(&w, n, b, &op.m);
+    let (x0, mx0, _, _) = orthonormalize(&mut w, b, &op.m, locked, &v, &norms);
+    let mut v = v;
+    let mut widths: Vec<usize> = Vec::new();
+    let w0 = x0.len() / n.max(1);
+    for c in 0..w0 {
+        v.push(&x0[c * n..(c + 1) * n], &mx0[c * n..(c + 1) * n]);
+    }
+    widths.push(w0);
+    // T blocks: a[j] (w_j x w_j), bsub[j] (w_{j+1} x w_j).
+    let mut t_diag: Vec<Mat<f64>> = Vec::new();
+    let mut t_sub: Vec<Mat<f64>> = Vec::new();
+    let mut result = RunResult {
+        pairs: Vec::new(),
+        next: None,
+    };
+    if w0 == 0 {
+        return result;
+    }
+    let mut start = 0usize;
+    loop {
+        let wj = widths[widths.len() - 1];
+        // W = Op V_j.
+        let mvj = &v.mx[start * n..(start + wj) * n];
+        let mut w = op.apply_to_mx(mvj, wj, stats);
+        stats.steps += 1;
+        let norms = m_norms(&w, n, wj, &op.m);
+        let (xn, mxn, bnext, h) = orthonormalize(&mut w, wj, &op.m, locked, &v, &norms);
+        // A_j from the projection on V_j (symmetrised).
+        let aj = Mat::<f64>::from_fn(wj, wj, |i, k| {
+            0.5 * (h[(start + i, k)] + h[(start + k, i)])
+        });
+        t_diag.push(aj);
+        let wn = bnext.nrows();
+        let m_dim = start + wj;
+        // Ritz values of T (m_dim x m_dim).
+        let mut t = Mat::<f64>::zeros(m_dim, m_dim);
+        let mut off = 0usize;
+        for (j, a) in t_diag.iter().enumerate() {
+            let w = widths[j];
+            for r in 0..w {
+                for c in 0..w {
+                    t[(off + r, off + c)] = a[(r, c)];
+                }
+            }
+            if j + 1 < t_diag.len() {
+                let bs: &Mat<f64> = &t_sub[j];
+                for r in 0..bs.nrows() {
+                    for c in 0..w {
+                        t[(off + w + r, off + c)] = bs[(r, c)];
+                        t[(off + c, off + w + r)] = bs[(r, c)];
+                    }
+                }
+            }
+            off += w;
+        }
+        let exhausted = wn == 0;
+        let at_cap = m_dim + wn > goal.max_dim || m_dim + wn > n.saturating_sub(locked.cols);
+        let Ok(evd) = t.self_adjoint_eigen(Side::Lower) else {
+            return result;
+        };
+        let s = evd.U();
+        let theta: Vec<f64> = (0..m_dim).map(|i| evd.S().column_vector()[i]).collect();
+        // Residual estimates ||B_{j+1} s_last||.
+        let est: Vec<f64> = (0..m_dim)
+            .map(|i| {
+                let mut acc = 0.0;
+                for r in 0..wn {
+                    let mut x = 0.0;
+                    for c in 0..wj {
+                        x += bnext[(r, c)] * s[(start + c, i)];
+                    }
+                    acc += x * x;
+                }
+                acc.sqrt()
+            })
+            .collect();
+        // Candidates: lambda in [lo, hi], ascending.
+        let mut cand: Vec<(f64, usize, bool)> = (0..m_dim)
+            .filter(|&i| theta[i] != 0.0)
+            .map(|i| {
+                let lam = op.sigma + 1.0 / theta[i];
+                (lam, i, est[i] <= params.tol * theta[i].abs())
+            })
+            .filter(|c| c.0 >= goal.lo && c.0 <= goal.hi)
+            .collect();
+        cand.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let first_unconv = cand.iter().position(|c| !c.2).unwrap_or(cand.len());
+        let done = (first_unconv >= goal.need && cand.len() >= goal.need && goal.need > 0)
+            || exhausted
+            || at_cap;
+        if done {
+            let sel: Vec<usize> = cand.iter().filter(|c| c.2).map(|c| c.1).collect();
+            if !sel.is_empty() {
+                let mut y = Mat::<f64>::zeros(n, sel.len());
+                let ssel = Mat::<f64>::from_fn(m_dim, sel.len(), |r, c| s[(r, sel[c])]);
+                matmul(
+                    y.as_mut(),
+                    Accum::Replace,
+                    view(&v.x, n, m_dim),
+                    ssel.as_ref(),
+                    1.0,
+                    par(),
+                );
+                for (c, &i) in sel.iter().enumerate() {
+                    let lam = op.sigma + 1.0 / theta[i];
+                    result
+                        .pairs
+                        .push((lam, (0..n).map(|r| y[(r, c)]).collect()));
+                }
+            }
+            result.next = cand.iter().find(|c| !c.2).map(|c| c.0);
+            return result;
+        }
+        t_sub.push(bnext);
+        for c in 0..wn {
+            v.push(&xn[c * n..(c + 1) * n], &mxn[c * n..(c + 1) * n]);
+        }
+        widths.push(wn);
+        start = m_dim;
+    }
+}
+
+/// Sturm count: eigenvalues below `sigma` and the factor (reusable as operator).
+fn factor_at(
+    symbolic: &SymbolicFactor,
+    k: &SymCsc,
+    m: &SymCsc,
+    sigma: f64,
+    stats: &mut EigenStats,
+) -> Result<LdltFactor, EigenError> {
+    let t0 = std::time::Instant::now();
+    let vals: Vec<f64> = k
+        .values
+        .iter()
+        .zip(m.values)
+        .map(|(a, b)| a - sigma * b)
+        .collect();
+    let r = symbolic.factor_ldlt(&vals);
+    stats.factorizations += 1;
+    stats.factor_s += t0.elapsed().as_secs_f64();
+    r.map_err(|error| EigenError::Factor { sigma, error })
+}
+
+/// Factor at sigma, nudging it by a relative 1e-6 (up to 3 times) if a pivot is exactly zero.
+fn factor_near(
+    symbolic: &SymbolicFactor,
+    k: &SymCsc,
+    m: &SymCsc,
+    sigma: f64,
+    scale: f64,
+    stats: &mut EigenStats,
+) -> Result<(f64, LdltFactor), EigenError> {
+    let mut s = sigma;
+    let mut last = None;
+    for _ in 0..4 {
+        match factor_at(symbolic, k, m, s, stats) {
+            Ok(f) => return Ok((s, f)),
+            Err(e) => {
+                last = Some(e);
+                s -= 1e-6 * s.abs().max(1e-6 * scale);
+            }
+        }
+    }
+    Err(last.unwrap_or(EigenError::NoMass))
+}
+
+/// Solve K x = lambda M x for the eigenvalues in `window`.
+pub fn solve(
+    symbolic: &SymbolicFactor,
+    k: SymCsc,
+    m: SymCsc,
+    window: Window,
+    params: &LanczosParams,
+) -> Result<EigenSolution, EigenError> {
+    let n = k.n();
+    let mut stats = EigenStats::default();
+    let kd = k.diagonal();
+    let md = m.diagonal();
+    let scale = kd
+        .iter()
+        .zip(&md)
+        .filter(|(_, m)| **m > 0.0)
+        .map(|(k, m)| k / m)
+        .fold(0.0f64, f64::max);
+    if md.iter().all(|m| *m <= 0.0) || !(scale > 0.0) {
+        return Err(EigenError::NoMass);
+    }
+    if window.hi.is_none() && window.count.is_none() {
+        return Err(EigenError::Unbounded);
+    }
+    let mut rng = Rng(params.seed | 1);
+    let lo = window.lo.unwrap_or(f64::NEG_INFINITY);
+    let hi = window.hi.unwrap_or(f64::INFINITY);
+    // Lower end: Sturm count there, and the first operator.
+    let (mut sigma, first, n_lo) = if let Some(l) = window.lo {
+        let (s, f) = factor_near(symbolic, &k, &m, l, scale, &mut stats)?;
+        let c = f.inertia().negative;
+        (s, f, c)
+    } else {
+        // K itself if it is safely positive definite; else a small negative shift (rigid
+        // body modes or mechanisms make K singular).
+        let f0 = factor_at(symbolic, &k, &m, 0.0, &mut stats).ok();
+        match f0 {
+            Some(f) if f.inertia().negative == 0 && f.min_pivot_ratio() > 1e-9 => (0.0, f, 0),
+            _ => {
+                let (s, f) = factor_near(symbolic, &k, &m, -1e-8 * scale, scale, &mut stats)?;
+                let neg = f.inertia().negative;
+                if neg > 0 {
+                    return Err(EigenError::Negative(neg));
+                }
+                (s, f, 0)
+            }
+        }
+    };
+    let n_hi = match window.hi {
+        Some(h) => {
+            let (_, f) = factor_near(symbolic, &k, &m, h, scale, &mut stats)?;
+            Some(f.inertia().negative)
+        }
+        None => None,
+    };
+    let range_count = n_hi.map(|c| c.saturating_sub(n_lo));
+    let target = match (range_count, window.count) {
+        (Some(r), Some(c)) => r.min(c),
+        (Some(r), None) => r,
+        (None, Some(c)) => c.min(n),
+        (None, None) => 0,
+    };
+    let mut locked = Basis::new(n);
+    let mut values: Vec<f64> = Vec::new();
+    let mut op = Operator {
+        fac: first,
+        m,
+        sigma,
+    };
+    let mut shifts = Vec::new();
+    let mut sturm = SturmCheck {
+        lower: window.lo,
+        upper: hi,
+        count: target,
+        found: 0,
+    };
+    let t_it = std::time::Instant::now();
+    let f_before = stats.factor_s;
+    let rounds = if target == 0 { 0 } else { params.max_shifts };
+    for round in 0..rounds {
+        shifts.push(sigma);
+        stats.shifts += 1;
+        let need = target.saturating_sub(values.len()).max(1);
+        let max_dim = (3 * need + 8 * params.block.max(1)).clamp(40, 600);
+        let goal = RunGoal {
+            lo,
+            hi,
+            need,
+            max_dim,
+        };
+        let res = run(&op, &locked, &goal, params, &mut rng, &mut stats);
+        let mut next = res.next;
+        for (lam, x) in res.pairs {
+            let mut mx = vec![0.0; n];
+            m.mul_vec(&x, &mut mx);
+            // Re-normalise (locking keeps later runs M-orthogonal to it).
+            let nrm = dot(&x, &mx).max(0.0).sqrt();
+            if nrm > 0.0 {
+                let x: Vec<f64> = x.iter().map(|v| v / nrm).collect();
+                let mx: Vec<f64> = mx.iter().map(|v| v / nrm).collect();
+                locked.push(&x, &mx);
+                values.push(lam);
+            }
+        }
+        // Completeness.
+        let mut sorted: Vec<f64> = values.clone();
+        sorted.sort_by(f64::total_cmp);
+        if let Some(rc) = range_count {
+            let found = sorted.iter().filter(|l| **l >= lo && **l <= hi).count();
+            sturm.count = rc;
+            sturm.found = found;
+            if found >= rc && window.count.is_none_or(|c| found >= c.min(rc)) {
+                break;
+            }
+            if window.count.is_some_and(|c| c < rc && found >= c) {
+                // Lowest `count` of a larger range: prove the count below a point above them.
+                if let Some(chk) =
+                    check_below(symbolic, &k, &m, &sorted, target, next, n_lo, scale, &mut stats)?
+                {
+                    sturm = SturmCheck {
+                        lower: window.lo,
+                        ..chk
+                    };
+                    if sturm.passed() {
+                        break;
+                    }
+                }
+            }
+        } else if sorted.len() >= target {
+            if let Some(chk) =
+                check_below(symbolic, &k, &m, &sorted, target, next, n_lo, scale, &mut stats)?
+            {
+                sturm = SturmCheck {
+                    lower: window.lo,
+                    ..chk
+                };
+                if sturm.passed() {
+                    break;
+                }
+            }
+        }
+        if round + 1 == params.max_shifts {
+            break;
+        }
+        // Next shift: keep it if some eigenvalue below the converged ones was missed (a new
+        // random start at the same shift finds it: everything found is locked); otherwise move
+        // up to between the highest converged and the next estimate.
+        let top = sorted.last().copied();
+        let missing_below = sturm.count > sturm.found && sorted.len() >= target;
+        if !missing_below {
+            if let Some(t) = top {
+                let nxt = next.take().unwrap_or(t + (t - sigma).abs().max(1e-6 * scale));
+                let cand = 0.5 * (t + nxt);
+                if cand > sigma {
+                    sigma = cand;
+                }
+            }
+        }
+        let (s, f) = factor_near(symbolic, &k, &m, sigma, scale, &mut stats)?;
+        sigma = s;
+        op = Operator { fac: f, m, sigma };
+    }
+    stats.iterate_s = t_it.elapsed().as_secs_f64() - (stats.factor_s - f_before);
+    // Sort, select.
+    let mut order: Vec<usize> = (0..values.len()).collect();
+    order.sort_by(|a, b| values[*a].total_cmp(&values[*b]));
+    order.retain(|&i| values[i] >= lo && values[i] <= hi);
+    let keep = order.len().min(target);
+    order.truncate(keep);
+    let x: Vec<f64> = order.iter().flat_map(|&i| locked.col(i).to_vec()).collect();
+    let (out_values, vectors) = match refine(&op, &k, &x, keep, &mut stats) {
+        Some(r) => r,
+        None => (
+            order.iter().map(|&i| values[i]).collect(),
+            Mat::<f64>::from_fn(n, keep, |r, c| x[c * n + r]),
+        ),
+    };
+    if !sturm.passed() {
+        return Err(EigenError::Incomplete {
+            shifts: stats.shifts,
+            count: sturm.count,
+            found: sturm.found,
+        });
+    }
+    Ok(EigenSolution {
+        values: out_values,
+        vectors,
+        sturm,
+        stats,
+        shifts,
+    })
+}
+
+/// Sturm count at a point mu above the `target`-th lowest found eigenvalue (between it and
+/// the next found one or estimate): count = n(mu) - n_lo eigenvalues exist below mu; found =
+/// how many the solver has below mu.
+#[allow(clippy::too_many_arguments)]
+fn check_below(
+    symbolic: &SymbolicFactor,
+    k: &SymCsc,
+    m: &SymCsc,
+    sorted: &[f64],
+    target: usize,
+    next: Option<f64>,
+    n_lo: usize,
+    scale: f64,
+    stats: &mut EigenStats,
+) -> Result<Option<SturmCheck>, EigenError> {
+    if target == 0 || sorted.len() < target {
+        return Ok(None);
+    }
+    let lt = sorted[target - 1];
+    // Above the target-th and above every copy of it (repeated roots split by rounding).
+    let tol = 1e-6 * lt.abs().max(1e-12 * scale);
+    let mut idx = target;
+    while idx < sorted.len() && sorted[idx] - lt <= tol {
+        idx += 1;
+    }
+    let above = sorted.get(idx).copied();
+    let up = match (above, next) {
+        (Some(a), Some(b)) => a.min(b),
+        (Some(a), None) => a,
+        (None, Some(b)) => b,
+        (None, None) => lt + 0.02 * lt.abs().max(1e-6 * scale),
+    };
+    let up = if up > lt + tol {
+        up
+    } else {
+        lt + 0.02 * lt.abs().max(1e-6 * scale)
+    };
+    let mu = lt + 0.5 * (up - lt);
+    let (mu, f) = factor_near(symbolic, k, m, mu, scale, stats)?;
+    let count = f.inertia().negative.saturating_sub(n_lo);
+    let found = sorted.iter().filter(|l| **l < mu).count();
+    Ok(Some(SturmCheck {
+        lower: None,
+        upper: mu,
+        count,
+        found,
+    }))
+}
+
+/// One step of shift-invert subspace iteration with Rayleigh-Ritz on the accepted vectors:
+/// Y = Op X, then K q = lambda M q projected on span(Y). It damps what is left of the high
+/// modes in each Ritz vector by (lambda_i - sigma) / (lambda_high - sigma), which is what
+/// the residual ||K x - lambda M x|| sees, and re-separates repeated roots cleanly. `None` if
+/// the projected mass is not positive definite (then the Lanczos pairs are kept).
+fn refine(
+    op: &Operator,
+    k: &SymCsc,
+    x: &[f64],
+    cols: usize,
+    stats: &mut EigenStats,
+) -> Option<(Vec<f64>, Mat<f64>)> {
+    let n = k.n();
+    if cols == 0 {
+        return None;
+    }
+    let mut mx = vec![0.0; n * cols];
+    op.m.mul_block(x, &mut mx);
+    let mut y = op.apply_to_mx(&mx, cols, stats);
+    let mut my = vec![0.0; n * cols];
+    op.m.mul_block(&y, &mut my);
+    for c in 0..cols {
+        let nrm = dot(&y[c * n..(c + 1) * n], &my[c * n..(c + 1) * n])
+            .max(0.0)
+            .sqrt();
+        if !(nrm > 0.0) {
+            return None;
+        }
+        y[c * n..(c + 1) * n].iter_mut().for_each(|v| *v /= nrm);
+        my[c * n..(c + 1) * n].iter_mut().for_each(|v| *v /= nrm);
+    }
+    let mut ky = vec![0.0; n * cols];
+    k.mul_block(&y, &mut ky);
+    let p = par();
+    let mut g = Mat::<f64>::zeros(cols, cols);
+    let mut kr = Mat::<f64>::zeros(cols, cols);
+    matmul(g.as_mut(), Accum::Replace, view(&y, n, cols).transpose(), view(&my, n, cols), 1.0, p);
+    matmul(kr.as_mut(), Accum::Replace, view(&y, n, cols).transpose(), view(&ky, n, cols), 1.0, p);
+    let g = Mat::<f64>::from_fn(cols, cols, |i, j| 0.5 * (g[(i, j)] + g[(j, i)]));
+    let kr = Mat::<f64>::from_fn(cols, cols, |i, j| 0.5 * (kr[(i, j)] + kr[(j, i)]));
+    // Whitening of the projected mass: G = U S U^T, W = U S^-1/2.
+    let ge = g.self_adjoint_eigen(Side::Lower).ok()?;
+    let s = ge.S().column_vector();
+    let smax = (0..cols).map(|i| s[i]).fold(0.0f64, f64::max);
+    if (0..cols).any(|i| !(s[i] > 1e-10 * smax)) {
+        return None;
+    }
+    let u = ge.U();
+    let w = Mat::<f64>::from_fn(cols, cols, |i, j| u[(i, j)] / s[j].sqrt());
+    let mut c1 = Mat::<f64>::zeros(cols, cols);
+    matmul(c1.as_mut(), Accum::Replace, kr.as_ref(), w.as_ref(), 1.0, p);
+    let mut c = Mat::<f64>::zeros(cols, cols);
+    matmul(c.as_mut(), Accum::Replace, w.transpose(), c1.as_ref(), 1.0, p);
+    let c = Mat::<f64>::from_fn(cols, cols, |i, j| 0.5 * (c[(i, j)] + c[(j, i)]));
+    let ce = c.self_adjoint_eigen(Side::Lower).ok()?;
+    let lam: Vec<f64> = (0..cols).map(|i| ce.S().column_vector()[i]).collect();
+    let mut wq = Mat::<f64>::zeros(cols, cols);
+    matmul(wq.as_mut(), Accum::Replace, w.as_ref(), ce.U(), 1.0, p);
+    let mut out = Mat::<f64>::zeros(n, cols);
+    matmul(out.as_mut(), Accum::Replace, view(&y, n, cols), wq.as_ref(), 1.0, p);
+    Some((lam, out))
+}

@@ -24,20 +24,14 @@ fn case(n: usize) -> Case {
     let dir = std::env::temp_dir().join("gearfe_bench_modes");
     std::fs::create_dir_all(&dir).expect("temp dir");
     let path = dir.join(format!("block_{n}.bdf"));
-    std::fs::write(
-        &path,
-        gearfe::deck::generate::hexa8_block_deck(n, n, n, 20),
-    )
-    .expect("write deck");
+    std::fs::write(&path, gearfe::deck::generate::hexa8_block_deck(n, n, n, 20))
+        .expect("write deck");
     let (model, _, _, _) = gearfe::cli::run::load_model(&path).expect("deck loads");
     let lib = Library::for_model(&model);
-    let touched =
-        assembly::assemble::touched_components(&model, |e| lib.touched(&model, e));
-    let (dofs, _, _) =
-        gearfe::model::constraints::dof_map(&model, model.subcases[0].spc, &touched);
+    let touched = assembly::assemble::touched_components(&model, |e| lib.touched(&model, e));
+    let (dofs, _, _) = gearfe::model::constraints::dof_map(&model, model.subcases[0].spc, &touched);
     let pattern = Pattern::build(&model, &dofs);
-    let k = assembly::assemble(&model, &dofs, &pattern, |e| lib.stiffness(&model, e))
-        .expect("K");
+    let k = assembly::assemble(&model, &dofs, &pattern, |e| lib.stiffness(&model, e)).expect("K");
     let m = assembly::assemble(&model, &dofs, &pattern, |e| lib.mass(&model, e)).expect("M");
     Case { n, pattern, k, m }
 }

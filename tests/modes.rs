@@ -99,7 +99,10 @@ fn edited_peer_deck(name: &str, replace: &[(&str, &str)], add: &[&str]) -> PathB
         out.push_str(&l);
         out.push('\n');
     }
-    temp_deck(&format!("{name}_edited_{}", replace.len() + add.len()), &out)
+    temp_deck(
+        &format!("{name}_edited_{}", replace.len() + add.len()),
+        &out,
+    )
 }
 
 // ---------------------------------------------------------------------------------------
@@ -181,7 +184,11 @@ fn cbar_beam(n: usize, clamped: bool, nd: usize) -> String {
     s.push_str("METHOD = 10\nBEGIN BULK\nPARAM,COUPMASS,1\n");
     s.push_str("MAT1,1,2.1E+11,,0.3,7850.\nPBAR,1,1,0.0002,2.E-9,8.E-9,5.E-9\n");
     for i in 0..=n {
-        s.push_str(&format!("GRID,{},,{:.12},0.,0.\n", i + 1, i as f64 / n as f64));
+        s.push_str(&format!(
+            "GRID,{},,{:.12},0.,0.\n",
+            i + 1,
+            i as f64 / n as f64
+        ));
     }
     for i in 0..n {
         s.push_str(&format!("CBAR,{},1,{},{},0.,1.,0.\n", i + 1, i + 1, i + 2));
@@ -199,7 +206,12 @@ fn beam_bending(bl: &[f64], count: usize) -> Vec<f64> {
     let rho_a = RHO * 2e-4;
     let mut f: Vec<f64> = bl
         .iter()
-        .flat_map(|b| [eb_freq(*b, 1.0, E * 2e-9, rho_a), eb_freq(*b, 1.0, E * 8e-9, rho_a)])
+        .flat_map(|b| {
+            [
+                eb_freq(*b, 1.0, E * 2e-9, rho_a),
+                eb_freq(*b, 1.0, E * 8e-9, rho_a),
+            ]
+        })
         .collect();
     f.sort_by(f64::total_cmp);
     f.truncate(count);
@@ -282,8 +294,18 @@ fn kirchhoff_simply_supported_plate_peer_decks() {
             assert!(rel(*a, b) < 1e-2, "{deck} mode {}: {a} vs {b}", i + 1);
         }
         if deck == "plate_cquad4_103" {
-            assert!(rel(f[1], f[2]) < 1e-8, "double root (1,2)/(2,1): {} {}", f[1], f[2]);
-            assert!(rel(f[4], f[5]) < 1e-8, "double root (1,3)/(3,1): {} {}", f[4], f[5]);
+            assert!(
+                rel(f[1], f[2]) < 1e-8,
+                "double root (1,2)/(2,1): {} {}",
+                f[1],
+                f[2]
+            );
+            assert!(
+                rel(f[4], f[5]) < 1e-8,
+                "double root (1,3)/(3,1): {} {}",
+                f[4],
+                f[5]
+            );
         }
     }
 }
@@ -333,7 +355,10 @@ fn block_chexa_103_incompatible_modes_vs_calculix_c3d8i() {
 fn block_chexa_103_full_integration_vs_nastran95_and_c3d8() {
     let p = edited_peer_deck(
         "block_chexa_103",
-        &[("PSOLID", "PSOLID,1,1,0,2,,FULL"), ("EIGRL", "EIGRL,10,,,12")],
+        &[
+            ("PSOLID", "PSOLID,1,1,0,2,,FULL"),
+            ("EIGRL", "EIGRL,10,,,12"),
+        ],
         &["PARAM,COUPMASS,1"],
     );
     let o = run(&p);
@@ -345,7 +370,11 @@ fn block_chexa_103_full_integration_vs_nastran95_and_c3d8() {
     for (a, b) in f.iter().zip(golden_freqs("block_chexa_103", "n95-MGIV")) {
         assert!(rel(*a, b) < 1e-5, "{a} vs NASTRAN-95 {b}");
     }
-    for (a, b) in f.iter().zip(golden_freqs("block_chexa_103", "n95-FEER")).take(7) {
+    for (a, b) in f
+        .iter()
+        .zip(golden_freqs("block_chexa_103", "n95-FEER"))
+        .take(7)
+    {
         assert!(rel(*a, b) < 1e-5, "{a} vs NASTRAN-95 FEER {b}");
     }
     for (a, b) in f.iter().zip(golden_freqs("block_chexa_103", "ccx-C3D8")) {
@@ -365,7 +394,11 @@ fn range_request_count_equals_sturm_count() {
     let st = o.results.subcases[0].sturm.clone().unwrap();
     assert_eq!(f.len(), st.count_below_upper);
     assert!(f.iter().all(|x| (1000.0..=5000.0).contains(x)), "{f:?}");
-    let all = run(&edited_peer_deck("block_chexa_103", &[("EIGRL", "EIGRL,10,,,14")], &[]));
+    let all = run(&edited_peer_deck(
+        "block_chexa_103",
+        &[("EIGRL", "EIGRL,10,,,14")],
+        &[],
+    ));
     let fa: Vec<f64> = freqs(&all)
         .into_iter()
         .filter(|x| (1000.0..=5000.0).contains(x))
@@ -504,7 +537,9 @@ fn eigrl_norm_max() {
     let model = o.model.as_ref().unwrap();
     let _ = model;
     for (ms, m) in o.modal[0].shapes_g.iter().zip(&o.results.subcases[0].modes) {
-        let max = ms.iter().fold(0.0f64, |a, v| if v.abs() > a.abs() { *v } else { a });
+        let max = ms
+            .iter()
+            .fold(0.0f64, |a, v| if v.abs() > a.abs() { *v } else { a });
         assert!((max - 1.0).abs() < 1e-12, "max component {max}");
         assert!(m.generalized_mass > 0.0 && (m.generalized_mass - 1.0).abs() > 1e-3);
         assert!(rel(m.generalized_stiffness / m.generalized_mass, m.eigenvalue) < 1e-9);

@@ -412,11 +412,11 @@ pub fn modal_results(
     }
     out.residual = m.residuals.iter().copied().reduce(f64::max);
     let ex = &mut out.extra;
+    ex.insert("sturm_lower_bound".into(), serde_json::json!(m.sturm.lower));
     ex.insert(
-        "sturm_lower_bound".into(),
-        serde_json::json!(m.sturm.lower),
+        "rigid_body_modes".into(),
+        serde_json::json!(m.rigid_body_count()),
     );
-    ex.insert("rigid_body_modes".into(), serde_json::json!(m.rigid_body_count()));
     ex.insert("shifts".into(), serde_json::json!(m.shifts));
     ex.insert("eigen_stats".into(), serde_json::json!(m.stats));
     ex.insert("nnz_l".into(), serde_json::json!(m.nnz_l));
@@ -505,7 +505,17 @@ pub fn write_outputs(
                         let v = g.values();
                         t.push_str(&format!(
                             "{},{},{:e},{},{},{:e},{:e},{:e},{:e},{:e},{:e}\n",
-                            sc.id, ms.mode, ms.frequency_hz, g.grid, g.cd, v[0], v[1], v[2], v[3], v[4], v[5]
+                            sc.id,
+                            ms.mode,
+                            ms.frequency_hz,
+                            g.grid,
+                            g.cd,
+                            v[0],
+                            v[1],
+                            v[2],
+                            v[3],
+                            v[4],
+                            v[5]
                         ));
                     }
                 }

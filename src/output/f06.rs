@@ -157,14 +157,19 @@ pub fn render(r: &RunResults) -> String {
             let _ = writeln!(out);
         }
         for ev in &sc.eigenvectors {
-            heading(&mut out, r, sc, &format!("REAL EIGENVECTOR NO. {}", ev.mode));
+            heading(
+                &mut out,
+                r,
+                sc,
+                &format!("REAL EIGENVECTOR NO. {}", ev.mode),
+            );
             let _ = writeln!(
                 out,
                 "      EIGENVALUE = {}    CYCLES = {}",
-                e13(sc
-                    .modes
-                    .get(ev.mode.wrapping_sub(1))
-                    .map_or((2.0 * std::f64::consts::PI * ev.frequency_hz).powi(2), |m| m.eigenvalue)),
+                e13(sc.modes.get(ev.mode.wrapping_sub(1)).map_or(
+                    (2.0 * std::f64::consts::PI * ev.frequency_hz).powi(2),
+                    |m| m.eigenvalue
+                )),
                 e13(ev.frequency_hz)
             );
             grid_table(&mut out, &ev.grids);

@@ -75,11 +75,7 @@ pub fn render(model: &Model, title: &str, fields: &[PointVectors]) -> String {
         .take(200)
         .collect::<String>();
     let _ = writeln!(s, "# vtk DataFile Version 3.0");
-    let _ = writeln!(
-        s,
-        "{}",
-        if title.is_empty() { "gearfe" } else { &title }
-    );
+    let _ = writeln!(s, "{}", if title.is_empty() { "gearfe" } else { &title });
     let _ = writeln!(s, "ASCII");
     let _ = writeln!(s, "DATASET UNSTRUCTURED_GRID");
     let _ = writeln!(s, "POINTS {} double", model.nodes.len());
@@ -123,7 +119,13 @@ pub fn render(model: &Model, title: &str, fields: &[PointVectors]) -> String {
         let name: String = f
             .name
             .chars()
-            .map(|c| if c.is_ascii_alphanumeric() || c == '_' || c == '.' { c } else { '_' })
+            .map(|c| {
+                if c.is_ascii_alphanumeric() || c == '_' || c == '.' {
+                    c
+                } else {
+                    '_'
+                }
+            })
             .collect();
         let _ = writeln!(s, "VECTORS {name} double");
         for v in f.values {

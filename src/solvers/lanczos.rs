@@ -388,7 +388,10 @@ fn run(
     stats: &mut EigenStats,
 ) -> RunResult {
     let n = op.m.n();
-    let b = params.block.max(1).min(n.saturating_sub(locked.cols).max(1));
+    let b = params
+        .block
+        .max(1)
+        .min(n.saturating_sub(locked.cols).max(1));
     // Start: Op applied to a random block (purified).
     let r: Vec<f64> = (0..n * b).map(|_| rng.next()).collect();
     let mut mr = vec![0.0; n * b];
@@ -424,9 +427,7 @@ fn run(
         let norms = m_norms(&w, n, wj, &op.m);
         let (xn, mxn, bnext, h) = orthonormalize(&mut w, wj, &op.m, locked, &v, &norms);
         // A_j from the projection on V_j (symmetrised).
-        let aj = Mat::<f64>::from_fn(wj, wj, |i, k| {
-            0.5 * (h[(start + i, k)] + h[(start + k, i)])
-        });
+        let aj = Mat::<f64>::from_fn(wj, wj, |i, k| 0.5 * (h[(start + i, k)] + h[(start + k, i)]));
         t_diag.push(aj);
         let wn = bnext.nrows();
         let m_dim = start + wj;
@@ -678,9 +679,9 @@ pub fn solve(
             }
             if window.count.is_some_and(|c| c < rc && found >= c) {
                 // Lowest `count` of a larger range: prove the count below a point above them.
-                if let Some(chk) =
-                    check_below(symbolic, &k, &m, &sorted, target, next, n_lo, scale, &mut stats)?
-                {
+                if let Some(chk) = check_below(
+                    symbolic, &k, &m, &sorted, target, next, n_lo, scale, &mut stats,
+                )? {
                     sturm = SturmCheck {
                         lower: window.lo,
                         ..chk
@@ -691,9 +692,9 @@ pub fn solve(
                 }
             }
         } else if sorted.len() >= target {
-            if let Some(chk) =
-                check_below(symbolic, &k, &m, &sorted, target, next, n_lo, scale, &mut stats)?
-            {
+            if let Some(chk) = check_below(
+                symbolic, &k, &m, &sorted, target, next, n_lo, scale, &mut stats,
+            )? {
                 sturm = SturmCheck {
                     lower: window.lo,
                     ..chk
@@ -713,7 +714,9 @@ pub fn solve(
         let missing_below = sturm.count > sturm.found && sorted.len() >= target;
         if !missing_below {
             if let Some(t) = top {
-                let nxt = next.take().unwrap_or(t + (t - sigma).abs().max(1e-6 * scale));
+                let nxt = next
+                    .take()
+                    .unwrap_or(t + (t - sigma).abs().max(1e-6 * scale));
                 let cand = 0.5 * (t + nxt);
                 if cand > sigma {
                     sigma = cand;
@@ -840,8 +843,22 @@ fn refine(
     let p = par();
     let mut g = Mat::<f64>::zeros(cols, cols);
     let mut kr = Mat::<f64>::zeros(cols, cols);
-    matmul(g.as_mut(), Accum::Replace, view(&y, n, cols).transpose(), view(&my, n, cols), 1.0, p);
-    matmul(kr.as_mut(), Accum::Replace, view(&y, n, cols).transpose(), view(&ky, n, cols), 1.0, p);
+    matmul(
+        g.as_mut(),
+        Accum::Replace,
+        view(&y, n, cols).transpose(),
+        view(&my, n, cols),
+        1.0,
+        p,
+    );
+    matmul(
+        kr.as_mut(),
+        Accum::Replace,
+        view(&y, n, cols).transpose(),
+        view(&ky, n, cols),
+        1.0,
+        p,
+    );
     let g = Mat::<f64>::from_fn(cols, cols, |i, j| 0.5 * (g[(i, j)] + g[(j, i)]));
     let kr = Mat::<f64>::from_fn(cols, cols, |i, j| 0.5 * (kr[(i, j)] + kr[(j, i)]));
     // Whitening of the projected mass: G = U S U^T, W = U S^-1/2.
@@ -856,13 +873,27 @@ fn refine(
     let mut c1 = Mat::<f64>::zeros(cols, cols);
     matmul(c1.as_mut(), Accum::Replace, kr.as_ref(), w.as_ref(), 1.0, p);
     let mut c = Mat::<f64>::zeros(cols, cols);
-    matmul(c.as_mut(), Accum::Replace, w.transpose(), c1.as_ref(), 1.0, p);
+    matmul(
+        c.as_mut(),
+        Accum::Replace,
+        w.transpose(),
+        c1.as_ref(),
+        1.0,
+        p,
+    );
     let c = Mat::<f64>::from_fn(cols, cols, |i, j| 0.5 * (c[(i, j)] + c[(j, i)]));
     let ce = c.self_adjoint_eigen(Side::Lower).ok()?;
     let lam: Vec<f64> = (0..cols).map(|i| ce.S().column_vector()[i]).collect();
     let mut wq = Mat::<f64>::zeros(cols, cols);
     matmul(wq.as_mut(), Accum::Replace, w.as_ref(), ce.U(), 1.0, p);
     let mut out = Mat::<f64>::zeros(n, cols);
-    matmul(out.as_mut(), Accum::Replace, view(&y, n, cols), wq.as_ref(), 1.0, p);
+    matmul(
+        out.as_mut(),
+        Accum::Replace,
+        view(&y, n, cols),
+        wq.as_ref(),
+        1.0,
+        p,
+    );
     Some((lam, out))
 }

@@ -141,7 +141,9 @@ impl Modes {
     }
     /// Shape `i` on the free set.
     pub fn shape(&self, i: usize) -> Vec<f64> {
-        (0..self.shapes.nrows()).map(|r| self.shapes[(r, i)]).collect()
+        (0..self.shapes.nrows())
+            .map(|r| self.shapes[(r, i)])
+            .collect()
     }
     /// Number of modes below `fraction` x the first mode above it by a factor of 1e3 in
     /// frequency, i.e. rigid-body modes: eigenvalues with |lambda| < 1e-6 lambda_elastic.
@@ -208,10 +210,11 @@ pub fn solve_with(
     for c in 0..nm {
         let mut x: Vec<f64> = (0..n).map(|r| shapes[(r, c)]).collect();
         // Deterministic sign: largest component positive; then the requested scale.
-        let (imax, vmax) = x
-            .iter()
-            .enumerate()
-            .fold((0, 0.0f64), |a, (i, v)| if v.abs() > a.1.abs() { (i, *v) } else { a });
+        let (imax, vmax) =
+            x.iter().enumerate().fold(
+                (0, 0.0f64),
+                |a, (i, v)| if v.abs() > a.1.abs() { (i, *v) } else { a },
+            );
         let _ = imax;
         m.mul_vec(&x, &mut mx);
         let mass = x.iter().zip(&mx).map(|(a, b)| a * b).sum::<f64>();
@@ -249,7 +252,11 @@ pub fn solve_with(
         .iter()
         .zip(&eigenvalues)
         .map(|(&(r, kxn, kx_bound), lam)| {
-            let d = if lam.abs() <= 1e-8 * top { kx_bound } else { kxn };
+            let d = if lam.abs() <= 1e-8 * top {
+                kx_bound
+            } else {
+                kxn
+            };
             r / d.max(f64::MIN_POSITIVE)
         })
         .collect();
@@ -317,7 +324,9 @@ pub fn solve_model(
                     subcase.id
                 ),
             )
-            .with_help("add METHOD = 10 above or in the subcase and an EIGRL,10,,,<ND> card")])
+            .with_help(
+                "add METHOD = 10 above or in the subcase and an EIGRL,10,,,<ND> card",
+            )])
         }
     };
     solve_model_with(model, subcase, lib, &request)

@@ -351,7 +351,7 @@ fn orthonormalize(
             r[(q, c)] = *cq;
         }
         let nrm2 = dot(wc, mwc);
-        if !(nrm2 > 0.0) || nrm2.sqrt() <= 1e-10 * base_norms[c] {
+        if nrm2.is_nan() || nrm2 <= 0.0 || nrm2.sqrt() <= 1e-10 * base_norms[c] {
             continue;
         }
         let nrm = nrm2.sqrt();
@@ -581,7 +581,7 @@ pub fn solve(
         .filter(|(_, m)| **m > 0.0)
         .map(|(k, m)| k / m)
         .fold(0.0f64, f64::max);
-    if md.iter().all(|m| *m <= 0.0) || !(scale > 0.0) {
+    if md.iter().all(|m| *m <= 0.0) || scale.is_nan() || scale <= 0.0 {
         return Err(EigenError::NoMass);
     }
     if window.hi.is_none() && window.count.is_none() {
@@ -832,7 +832,7 @@ fn refine(
         let nrm = dot(&y[c * n..(c + 1) * n], &my[c * n..(c + 1) * n])
             .max(0.0)
             .sqrt();
-        if !(nrm > 0.0) {
+        if nrm.is_nan() || nrm <= 0.0 {
             return None;
         }
         y[c * n..(c + 1) * n].iter_mut().for_each(|v| *v /= nrm);
@@ -865,7 +865,7 @@ fn refine(
     let ge = g.self_adjoint_eigen(Side::Lower).ok()?;
     let s = ge.S().column_vector();
     let smax = (0..cols).map(|i| s[i]).fold(0.0f64, f64::max);
-    if (0..cols).any(|i| !(s[i] > 1e-10 * smax)) {
+    if (0..cols).any(|i| s[i].is_nan() || s[i] <= 1e-10 * smax) {
         return None;
     }
     let u = ge.U();

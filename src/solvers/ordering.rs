@@ -123,9 +123,7 @@ pub fn nested_dissection(p: &Pattern) -> Result<Permutation, OrderingError> {
     let ng = groups.len() - 1;
     let mut group_of = vec![0usize; n];
     for g in 0..ng {
-        for e in groups[g]..groups[g + 1] {
-            group_of[e] = g;
-        }
+        group_of[groups[g]..groups[g + 1]].fill(g);
     }
     // Compressed graph: adjacency of each group's first equation, mapped to groups.
     let mut xadj: Vec<i32> = Vec::with_capacity(ng + 1);

@@ -43,7 +43,7 @@ def main():
     ap.add_argument("--tol", type=float, default=1e-10,
                     help="ARPACK relative Ritz-value tolerance (gearfe's Lanczos uses the same test)")
     a = ap.parse_args()
-    out = {"tool": "scipy eigsh + CHOLMOD", "scipy": scipy.__version__, "numpy": np.__version__}
+    out = {"solver": "scipy eigsh + CHOLMOD", "scipy": scipy.__version__, "numpy": np.__version__}
     t = clock()
     k = scipy.io.mmread(a.dir / "K.mtx").tocsc()
     m = scipy.io.mmread(a.dir / "M.mtx").tocsc()

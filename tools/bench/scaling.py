@@ -172,10 +172,9 @@ def main():
                 r = run_eigsh(full_formulation(deck), a.timeout, a.modes)
             else:
                 r = run_peer(tool, deck, a.timeout)
-            rec = {"n": n, "dof": nfree, "tool": tool, "tag": a.tag,
+            rec = {**r, "n": n, "dof": nfree, "tool": tool, "tag": a.tag,
                    "utc": dt.datetime.now(dt.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ"),
-                   "load1_before": la0, "load1_after": loadavg(), "elapsed_s": round(time.time() - t0, 2),
-                   **r}
+                   "load1_before": la0, "load1_after": loadavg(), "elapsed_s": round(time.time() - t0, 2)}
             with a.out.open("a") as fh:
                 fh.write(json.dumps(rec) + "\n")
             tv = rec.get("time_v") or {}

@@ -44,6 +44,10 @@ def main():
     for r in recs:
         if tags is not None and r.get("tag") not in tags:
             continue
+        if r.get("status") == "fatal" and len(r.get("freqs_hz") or []) >= a.modes:
+            # NASTRAN-95 at 25^3 prints the whole eigenvalue table, then aborts in WRTMSG
+            # (ERRTRC): the eigen-solution is complete, so it is timed, with a note
+            r = dict(r, status="ok", note="eigenvalues complete, then ERRTRC abort in output")
         if r.get("status") != "ok":
             best.setdefault((r["tool"], r["n"]), r)  # keep a failure only if nothing else
             continue
@@ -68,8 +72,10 @@ def main():
             return r.get("status", "?")
         tv = r.get("time_v") or {}
         if t == "eigsh":
-            return f"{r['solve_wall_s']:.2f} (fact {r['factor_wall_s']:.2f} + eigsh {r['eigsh_wall_s']:.2f})"
-        return f"{tv.get('wall_s'):.2f} / {tv.get('user_s'):.2f} / {tv.get('max_rss_mib'):.0f}"
+            return (f"{r['solve_wall_s']:.2f} / {r['solve_cpu_s']:.2f} / {tv.get('max_rss_mib'):.0f} "
+                    f"(fact {r['factor_wall_s']:.2f} + eigsh {r['eigsh_wall_s']:.2f})")
+        star = " *" if r.get("note") else ""
+        return f"{tv.get('wall_s'):.2f} / {tv.get('user_s'):.2f} / {tv.get('max_rss_mib'):.0f}{star}"
 
     L = ["| N | DOF | " + " | ".join(NAMES[t] for t in tools) + " | load (1 min) |",
          "|---|---|" + "---|" * len(tools) + "---|"]
@@ -78,8 +84,10 @@ def main():
         L.append(f"| {n} | {dof[n]:,} | " + " | ".join(cell(t, n) for t in tools) +
                  f" | {min(loads):.1f}–{max(loads):.1f} |")
     L.append("")
-    L.append("Cells: wall s / user CPU s / peak RSS MiB (`/usr/bin/time -v`); eigsh+CHOLMOD: "
-             "factor + eigsh wall s in-process (Matrix Market read excluded).")
+    L.append("Cells: wall s / user CPU s / peak RSS MiB (`/usr/bin/time -v`, whole process). "
+             "eigsh+CHOLMOD: factor + eigsh wall s / CPU s measured in-process (Matrix Market read "
+             "excluded) / peak RSS of the python process. * = eigenvalues complete, then the run "
+             "aborted in output (NASTRAN-95 ERRTRC in WRTMSG).")
     L.append("")
     # speedups
     ref = "gearfe" if "gearfe" in tools else None

@@ -228,12 +228,13 @@ pub fn table(rows: &[BenchRow], peers: &BTreeMap<String, BTreeMap<String, f64>>)
     let mut s = String::new();
     let _ = write!(
         s,
-        "{:<18} {:>9} {:>11} {:>12} {:>8} {:>8} {:>8} {:>8} {:>5} {:>11} {:>9} {:>9}",
+        "{:<18} {:>9} {:>11} {:>12} {:>8} {:>8} {:>8} {:>8} {:>8} {:>5} {:>11} {:>9} {:>9}",
         "model",
         "DOF",
         "nnz(K)",
         "nnz(L)",
         "assem s",
+        "order s",
         "factor s",
         "modes s",
         "total s",
@@ -262,12 +263,13 @@ pub fn table(rows: &[BenchRow], peers: &BTreeMap<String, BTreeMap<String, f64>>)
         };
         let _ = write!(
             s,
-            "{:<18} {:>9} {:>11} {:>12} {:>8} {:>8} {:>8} {:>8.3} {:>5} {:>11} {:>9} {:>9}",
+            "{:<18} {:>9} {:>11} {:>12} {:>8} {:>8} {:>8} {:>8} {:>8.3} {:>5} {:>11} {:>9} {:>9}",
             r.model,
             r.dof,
             r.nnz_k,
             opt(r.nnz_l),
             t("assemble"),
+            t("analyse"),
             t("factor"),
             modes_t,
             r.total_s,
@@ -353,7 +355,7 @@ pub fn run(args: &BenchArgs) -> Result<Outcome, CliError> {
     }
     print!("{}", table(&rows, &peers));
     println!(
-        "times: wall [s] of the whole run (parse, assembly, factorization, Lanczos, Sturm check) on {} thread(s); peers: committed single-thread wall times, (x) = peer / gearfe",
+        "times: wall [s]; order = symbolic analysis (METIS), factor = numeric factorization(s), modes = Lanczos + Sturm check + post-processing, total = whole run incl. parse; {} thread(s); peers: committed single-thread wall times, (x) = peer / gearfe total",
         rayon::current_num_threads()
     );
     let json = serde_json::to_string_pretty(&serde_json::json!({

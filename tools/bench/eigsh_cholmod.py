@@ -58,7 +58,13 @@ def main():
         out["nnz_l"] = int(f.L().nnz)
     except Exception:  # noqa: BLE001 (L() may be unavailable for supernodal LDL; optional stat)
         out["nnz_l"] = None
-    op = sla.LinearOperator(k.shape, matvec=f, dtype=float)
+    calls = {"n": 0}
+
+    def solve(b):
+        calls["n"] += 1
+        return f(b)
+
+    op = sla.LinearOperator(k.shape, matvec=solve, dtype=float)
     t = clock()
     vals, vecs = sla.eigsh(k, k=a.modes, M=m, sigma=a.sigma, which="LM", OPinv=op, tol=a.tol)
     out["eigsh_wall_s"], out["eigsh_cpu_s"] = since(t)
@@ -72,6 +78,7 @@ def main():
     out["freqs_hz"] = [math.sqrt(max(v, 0.0)) / (2 * math.pi) for v in vals]
     out["max_residual"] = float(res.max())
     out["tol"], out["sigma"] = a.tol, a.sigma
+    out["solves"] = calls["n"]  # single-vector CHOLMOD solves ARPACK asked for
     print(json.dumps(out))
 
 

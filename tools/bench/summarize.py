@@ -37,6 +37,8 @@ def main():
     ap.add_argument("--md", type=Path, default=ROOT / "docs" / "perf" / "scaling_table.md")
     ap.add_argument("--peers-json", type=Path, default=ROOT / "docs" / "perf" / "peer_timings.json")
     ap.add_argument("--modes", type=int, default=20)
+    ap.add_argument("--metric", default="wall", choices=["wall", "user"],
+                    help="speedups and exponents from wall time or user CPU time")
     a = ap.parse_args()
     tags = set(a.tags.split(",")) if a.tags else None
     recs = [json.loads(l) for l in a.jsonl.read_text().splitlines() if l.strip()]
@@ -61,8 +63,9 @@ def main():
         if not r or r.get("status") != "ok":
             return None
         if t == "eigsh":
-            return r.get("solve_wall_s")
-        return (r.get("time_v") or {}).get("wall_s")
+            return r.get("solve_wall_s" if a.metric == "wall" else "solve_cpu_s")
+        tv = r.get("time_v") or {}
+        return tv.get("wall_s") if a.metric == "wall" else (tv.get("user_s") or 0) + (tv.get("sys_s") or 0)
 
     def cell(t, n):
         r = best.get((t, n))
@@ -90,8 +93,10 @@ def main():
              "aborted in output (NASTRAN-95 ERRTRC in WRTMSG).")
     L.append("")
     # speedups
-    ref = "gearfe" if "gearfe" in tools else None
+    ref = "gearfe1" if "gearfe1" in tools else ("gearfe" if "gearfe" in tools else None)
     if ref:
+        L.append(f"Speedup ({a.metric} time, tool / gearfe):")
+        L.append("")
         L.append("| N | DOF | " + " | ".join(f"{NAMES[t]} / gearfe" for t in tools if t != ref) + " |")
         L.append("|---|---|" + "---|" * (len(tools) - 1))
         for n in sizes:
@@ -105,7 +110,7 @@ def main():
             L.append(f"| {n} | {dof[n]:,} | " + " | ".join(cells) + " |")
         L.append("")
     # exponents
-    L.append("| tool | fitted exponent (wall ~ DOF^p) | over DOF | peak RSS exponent | largest run |")
+    L.append(f"| tool | fitted exponent ({a.metric} ~ DOF^p) | over DOF | peak RSS exponent | largest run |")
     L.append("|---|---|---|---|---|")
     for t in tools:
         pts = [(dof[n], wall(t, n)) for n in sizes if wall(t, n)]

@@ -210,6 +210,198 @@ fn summary(model: &Model, dofs: &DofMap, nnz: usize) -> ModelSummary {
     }
 }
 
+/// Displacement and SPC-force rows a subcase requests.
+fn grid_outputs(
+    model: &Model,
+    dofs: &DofMap,
+    sc: &crate::model::Subcase,
+    u_g: &[f64],
+    q_g: &[f64],
+    out: &mut SubcaseResults,
+) {
+    if !sc.output.displacement.is_none() {
+        out.displacements = grid_rows(model, dofs, u_g, |i| {
+            sc.output.displacement.includes(model.nodes[i].id.0)
+        });
+    }
+    if !sc.output.spc_forces.is_none() {
+        out.spc_forces = grid_rows(model, dofs, q_g, |i| {
+            sc.output.spc_forces.includes(model.nodes[i].id.0)
+                && (0..model.nodes[i].ncomp).any(|c| {
+                    matches!(
+                        dofs.state(crate::ids::NodeIdx(i as u32), c),
+                        Some(DofState::Fixed { reason, .. }) if reason != crate::model::ConstraintReason::Auto
+                    )
+                })
+        });
+    }
+}
+
+/// Applied-load resultant and the reaction balance (forces and moments about the basic
+/// origin separately, each relative to the sum of the magnitudes involved: a
+/// self-equilibrated patch test has zero resultants; a GENEL whose S is not the rigid-body one
+/// balances forces but not moments).
+fn balance(
+    model: &Model,
+    dofs: &DofMap,
+    p_g: &[f64],
+    q_g: &[f64],
+    ground_g: &[f64],
+    out: &mut SubcaseResults,
+) {
+    out.applied_loads_resultant = resultant(model, dofs, p_g).to_vec();
+    let all_reactions: Vec<f64> = q_g.iter().zip(ground_g).map(|(q, g)| q + g).collect();
+    let reac = resultant(model, dofs, &all_reactions);
+    let p = &out.applied_loads_resultant;
+    let (pf, pm) = magnitude(model, dofs, p_g);
+    let (qf, qm) = magnitude(model, dofs, &all_reactions);
+    let bal = |r: std::ops::Range<usize>, scale: f64| {
+        r.map(|i| (p[i] + reac[i]).abs()).fold(0.0f64, f64::max) / scale.max(f64::MIN_POSITIVE)
+    };
+    let (fbal, mbal) = (bal(0..3, pf + qf), bal(3..6, pm + qm));
+    out.extra
+        .insert("spc_force_resultant".into(), serde_json::json!(reac));
+    out.extra
+        .insert("load_balance_relative".into(), serde_json::json!(fbal));
+    out.extra
+        .insert("moment_balance_relative".into(), serde_json::json!(mbal));
+}
+
+fn autospc_note(sys_auto: usize, grids: usize, spc: Option<crate::ids::SetId>) -> Diagnostic {
+    Diagnostic::note(
+        "I3001",
+        format!(
+            "AUTOSPC constrained {sys_auto} component(s) without stiffness at {grids} grid(s) (SPC set {})",
+            spc.map_or("none".to_string(), |s| s.0.to_string())
+        ),
+    )
+}
+
+/// SOL 106: gap statics.
+fn run_nonlinear(
+    model: &Model,
+    lib: &Library,
+    diags: &mut Diagnostics,
+    results: &mut RunResults,
+) -> Result<(), Vec<Diagnostic>> {
+    use crate::output::results::{GapPropertyRow, NonlinearOutput};
+    use crate::solvers::nonlinear;
+    let sol = nonlinear::solve(model, &model.subcases, lib, &nonlinear::Options::default())?;
+    for (k, sys) in sol.systems.iter().enumerate() {
+        if k == 0 {
+            results.model = summary(model, &sys.dofs, sys.nnz);
+        }
+        if sys.constraints.auto > 0 {
+            diags.push(autospc_note(
+                sys.constraints.auto,
+                sys.constraints.auto_grids,
+                sys.spc,
+            ));
+        }
+    }
+    let auto: Vec<&nonlinear::GapInfo> = sol.gaps.iter().filter(|g| g.ka_auto).collect();
+    if !auto.is_empty() {
+        let (lo, hi) = auto.iter().fold((f64::INFINITY, 0.0f64), |(a, b), g| {
+            (a.min(g.props.ka), b.max(g.props.ka))
+        });
+        diags.push(Diagnostic::note(
+            "I3101",
+            format!(
+                "automatic PGAP KA for {} gap(s): {} x the adjacent stiffness along the gap axis, {:.4e} .. {:.4e}",
+                auto.len(),
+                nonlinear::KA_AUTO_FACTOR,
+                lo,
+                hi
+            ),
+        ));
+    }
+    let props: Vec<GapPropertyRow> = sol
+        .gaps
+        .iter()
+        .map(|g| GapPropertyRow {
+            element: g.id,
+            ka: g.props.ka,
+            kb: g.props.kb,
+            kt: g.props.kt,
+            mu1: g.props.mu1,
+            mu2: g.props.mu2,
+            u0: g.props.u0,
+            f0: g.props.f0,
+            ka_automatic: g.ka_auto,
+            adjacent_stiffness: g.adjacent_stiffness,
+        })
+        .collect();
+    for (ri, r) in sol.results.iter().enumerate() {
+        let Some(sc) = model.subcases.iter().find(|s| s.id == r.subcase) else {
+            continue;
+        };
+        let dofs = &sol.systems[r.system].dofs;
+        let mut out = SubcaseResults {
+            id: sc.id,
+            label: sc.label.clone(),
+            ..Default::default()
+        };
+        grid_outputs(model, dofs, sc, &r.u_g, &r.q_g, &mut out);
+        balance(model, dofs, &r.p_g, &r.q_g, &r.ground_g, &mut out);
+        out.residual = Some(r.residual);
+        crate::cli::recover::element_results(model, dofs, lib, sc, &r.u_g, &mut out)?;
+        for g in &r.gaps {
+            if sc.output.element_forces.includes(g.element) {
+                let code = match g.status {
+                    "open" => 0.0,
+                    "slip" => 2.0,
+                    _ => 1.0,
+                };
+                out.element_forces.push(crate::output::results::ElementRow {
+                    element: g.element,
+                    card: "CGAP".into(),
+                    values: std::collections::BTreeMap::from([
+                        ("axial_force".to_string(), g.axial_force),
+                        ("lateral_force_y".to_string(), g.lateral_force_y),
+                        ("lateral_force_z".to_string(), g.lateral_force_z),
+                        ("rel_u".to_string(), g.rel_u),
+                        ("rel_v".to_string(), g.rel_v),
+                        ("rel_w".to_string(), g.rel_w),
+                        ("slip_y".to_string(), g.slip_y),
+                        ("slip_z".to_string(), g.slip_z),
+                        ("status_code".to_string(), code),
+                    ]),
+                });
+            }
+        }
+        let p = sc
+            .nlparm
+            .and_then(|id| model.nonlinear.get(&id))
+            .copied()
+            .unwrap_or(nonlinear::Options::default().default_params);
+        let conv: String = [(p.conv_u, 'U'), (p.conv_p, 'P'), (p.conv_w, 'W')]
+            .iter()
+            .filter(|(on, _)| *on)
+            .map(|(_, c)| *c)
+            .collect();
+        out.nonlinear = Some(NonlinearOutput {
+            nlparm: p.id.0,
+            ninc: p.ninc,
+            max_iter: p.max_iter,
+            conv,
+            eps_u: p.eps_u,
+            eps_p: p.eps_p,
+            eps_w: p.eps_w,
+            intout: p.intout,
+            increments: r.increments.clone(),
+            gaps: r.gaps.clone(),
+            gap_properties: if ri == 0 { props.clone() } else { Vec::new() },
+        });
+        results.subcases.push(out);
+    }
+    results
+        .timing_s
+        .insert("assemble".into(), sol.timing.assemble);
+    results.timing_s.insert("factor".into(), sol.timing.factor);
+    results.timing_s.insert("solve".into(), sol.timing.solve);
+    Ok(())
+}
+
 /// Run a deck and return results (no files written).
 pub fn run_deck(deck: &Path) -> Result<RunOutput, RunFailure> {
     let (model, mut diags, sources, parse_s) = load_model(deck)?;
@@ -240,14 +432,10 @@ pub fn run_deck(deck: &Path) -> Result<RunOutput, RunFailure> {
                     results.model = summary(&model, &sys.dofs, sys.nnz);
                 }
                 if sys.constraints.auto > 0 {
-                    diags.push(Diagnostic::note(
-                        "I3001",
-                        format!(
-                            "AUTOSPC constrained {} component(s) without stiffness at {} grid(s) (SPC set {})",
-                            sys.constraints.auto,
-                            sys.constraints.auto_grids,
-                            sys.spc.map_or("none".to_string(), |s| s.0.to_string())
-                        ),
+                    diags.push(autospc_note(
+                        sys.constraints.auto,
+                        sys.constraints.auto_grids,
+                        sys.spc,
                     ));
                 }
             }
@@ -264,44 +452,8 @@ pub fn run_deck(deck: &Path) -> Result<RunOutput, RunFailure> {
                     label: sc.label.clone(),
                     ..Default::default()
                 };
-                if !sc.output.displacement.is_none() {
-                    out.displacements = grid_rows(&model, dofs, &r.u_g, |i| {
-                        sc.output.displacement.includes(model.nodes[i].id.0)
-                    });
-                }
-                if !sc.output.spc_forces.is_none() {
-                    out.spc_forces = grid_rows(&model, dofs, &r.q_g, |i| {
-                        sc.output.spc_forces.includes(model.nodes[i].id.0)
-                            && (0..model.nodes[i].ncomp).any(|c| {
-                                matches!(
-                                    dofs.state(crate::ids::NodeIdx(i as u32), c),
-                                    Some(DofState::Fixed { reason, .. }) if reason != crate::model::ConstraintReason::Auto
-                                )
-                            })
-                    });
-                }
-                out.applied_loads_resultant = resultant(&model, dofs, &r.p_g).to_vec();
-                let all_reactions: Vec<f64> =
-                    r.q_g.iter().zip(&r.ground_g).map(|(q, g)| q + g).collect();
-                let reac = resultant(&model, dofs, &all_reactions);
-                // Reaction balance, forces and moments (about the basic origin) separately, each
-                // relative to the sum of the magnitudes involved (a self-equilibrated patch test
-                // has zero resultants): a GENEL whose S is not the rigid-body one balances
-                // forces but not moments.
-                let p = &out.applied_loads_resultant;
-                let (pf, pm) = magnitude(&model, dofs, &r.p_g);
-                let (qf, qm) = magnitude(&model, dofs, &all_reactions);
-                let bal = |r: std::ops::Range<usize>, scale: f64| {
-                    r.map(|i| (p[i] + reac[i]).abs()).fold(0.0f64, f64::max)
-                        / scale.max(f64::MIN_POSITIVE)
-                };
-                let (fbal, mbal) = (bal(0..3, pf + qf), bal(3..6, pm + qm));
-                out.extra
-                    .insert("spc_force_resultant".into(), serde_json::json!(reac));
-                out.extra
-                    .insert("load_balance_relative".into(), serde_json::json!(fbal));
-                out.extra
-                    .insert("moment_balance_relative".into(), serde_json::json!(mbal));
+                grid_outputs(&model, dofs, &sc, &r.u_g, &r.q_g, &mut out);
+                balance(&model, dofs, &r.p_g, &r.q_g, &r.ground_g, &mut out);
                 out.residual = Some(r.residual);
                 crate::cli::recover::element_results(&model, dofs, &lib, &sc, &r.u_g, &mut out)
                     .map_err(|d| fail(d, &mut diags, &sources))?;
@@ -346,16 +498,8 @@ pub fn run_deck(deck: &Path) -> Result<RunOutput, RunFailure> {
             results.timing_s.insert("factor".into(), t.factor);
             results.timing_s.insert("solve".into(), t.iterate + t.post);
         }
-        Sol::Nonlinear => {
-            return Err(fail(
-                vec![Diagnostic::error(
-                    "E3100",
-                    format!("SOL {} is not available yet", sol.number()),
-                )],
-                &mut diags,
-                &sources,
-            ))
-        }
+        Sol::Nonlinear => run_nonlinear(&model, &lib, &mut diags, &mut results)
+            .map_err(|d| fail(d, &mut diags, &sources))?,
     }
     results.diagnostics = diag_rows(&diags, &sources);
     Ok(RunOutput {

@@ -1221,6 +1221,14 @@ impl<'a> Ctx<'a> {
             return;
         };
         let xa = self.model.node(na).x;
+        let x_axis = match &e.orientation {
+            deck::GapOrientation::Coord(c) => self
+                .model
+                .coords
+                .get(c)
+                .map(|cs| cs.axes.column(0).into_owned()),
+            _ => None,
+        };
         let v = match &e.orientation {
             deck::GapOrientation::Vector(v) => match self.model.node(na).frame {
                 Some(t) => t * Vector3::from(*v),
@@ -1245,8 +1253,8 @@ impl<'a> Ctx<'a> {
             u0: p.u0,
             f0: p.f0,
             ka: p.ka,
-            kb: p.kb.unwrap_or(0.0),
-            kt: p.kt.unwrap_or(0.0),
+            kb: p.kb,
+            kt: p.kt,
             mu1: p.mu1,
             mu2: p.mu2.unwrap_or(p.mu1),
         };
@@ -1257,6 +1265,7 @@ impl<'a> Ctx<'a> {
                 nodes: [na, nb],
                 prop,
                 v,
+                x_axis,
             },
             e.span,
             seen,
@@ -1626,6 +1635,10 @@ impl<'a> Ctx<'a> {
                     eps_u: n.epsu.unwrap_or(1e-2),
                     eps_p: n.epsp.unwrap_or(1e-2),
                     eps_w: n.epsw.unwrap_or(1e-2),
+                    conv_u: n.conv.as_deref().is_some_and(|c| c.contains('U')),
+                    conv_p: n.conv.as_deref().is_none_or(|c| c.contains('P')),
+                    conv_w: n.conv.as_deref().is_none_or(|c| c.contains('W')),
+                    intout: n.intout.as_deref().is_some_and(|c| c != "NO"),
                 },
             );
         }
@@ -1736,6 +1749,19 @@ impl<'a> Ctx<'a> {
                         ),
                     )
                     .with_span_opt(sc.span.or(deck.exec.sol_span)),
+                );
+            }
+            if sol == Sol::Nonlinear && nlparm.is_none() && sc.nlparm.is_none() {
+                self.push(
+                    Diagnostic::error(
+                        "E2009",
+                        format!(
+                            "SOL 106 subcase {} has no NLPARM = n selecting the load increments",
+                            sc.id
+                        ),
+                    )
+                    .with_span_opt(sc.span.or(deck.exec.sol_span))
+                    .with_help("add NLPARM = 1 to the subcase and e.g. `NLPARM,1,10` to the bulk data"),
                 );
             }
             let output = OutputRequests {

@@ -115,8 +115,10 @@ pub struct GapProperty {
     /// Closed axial stiffness; `None` = automatic (documented estimate from the adjacent
     /// structure).
     pub ka: Option<f64>,
-    pub kb: f64,
-    pub kt: f64,
+    /// Open axial stiffness; `None` = QRG default 1e-14 KA.
+    pub kb: Option<f64>,
+    /// Closed transverse stiffness; `None` = QRG default MU1 KA.
+    pub kt: Option<f64>,
     pub mu1: f64,
     pub mu2: f64,
 }
@@ -195,6 +197,9 @@ pub enum ElementKind {
         prop: GapProperty,
         /// Orientation vector in basic (defines the lateral directions).
         v: Vector3<f64>,
+        /// Gap x axis in basic when it does not come from GA -> GB (CGAP CID: the system's x
+        /// axis; the grids may then coincide).
+        x_axis: Option<Vector3<f64>>,
     },
 }
 
@@ -321,6 +326,13 @@ pub struct NonlinearParams {
     pub eps_u: f64,
     pub eps_p: f64,
     pub eps_w: f64,
+    /// CONV letters: which of the U (displacement), P (load), W (work) criteria must hold
+    /// (default PW).
+    pub conv_u: bool,
+    pub conv_p: bool,
+    pub conv_w: bool,
+    /// INTOUT = YES/ALL: report every increment in the f06 (the JSON always has them).
+    pub intout: bool,
 }
 
 /// One subcase.

@@ -89,6 +89,96 @@ fn element_table(out: &mut String, rows: &[ElementRow]) {
     }
 }
 
+fn gap_table(out: &mut String, rows: &[crate::solvers::nonlinear::GapRow]) {
+    let _ = writeln!(
+        out,
+        "    ELEMENT      AXIAL-FORCE    SHEAR-FORCE-Y  SHEAR-FORCE-Z      AXIAL-U        TOTAL-V        TOTAL-W        SLIP-V         SLIP-W     STATUS"
+    );
+    for g in rows {
+        let _ = writeln!(
+            out,
+            "{:>11}   {:>14} {:>14} {:>14} {:>14} {:>14} {:>14} {:>14} {:>14}   {}",
+            g.element,
+            e13(g.axial_force),
+            e13(g.lateral_force_y),
+            e13(g.lateral_force_z),
+            e13(g.rel_u),
+            e13(g.rel_v),
+            e13(g.rel_w),
+            e13(g.slip_y),
+            e13(g.slip_z),
+            g.status.to_uppercase()
+        );
+    }
+    let _ = writeln!(out);
+}
+
+/// SOL 106: per-increment convergence table and gap tables (every increment with INTOUT,
+/// else the end of the subcase).
+fn nonlinear_tables(
+    out: &mut String,
+    r: &RunResults,
+    sc: &SubcaseResults,
+    nl: &super::results::NonlinearOutput,
+) {
+    heading(out, r, sc, "NONLINEAR ITERATIONS");
+    let _ = writeln!(
+        out,
+        "     NLPARM {}  NINC {}  MAXITER {}  CONV {}  EPSU {}  EPSP {}  EPSW {}",
+        nl.nlparm,
+        nl.ninc,
+        nl.max_iter,
+        nl.conv,
+        e13(nl.eps_u),
+        e13(nl.eps_p),
+        e13(nl.eps_w)
+    );
+    let _ = writeln!(
+        out,
+        "     INCR   LOAD FACTOR   ITER   BISECT      EPSU           EPSP           EPSW       CHANGES  FACTORS   OPEN  CLOSED  SLIP"
+    );
+    for i in &nl.increments {
+        let x = &i.report;
+        let _ = writeln!(
+            out,
+            "{:>9}   {:>11.6} {:>6} {:>8}  {:>14} {:>14} {:>14} {:>8} {:>8} {:>6} {:>7} {:>5}",
+            x.increment,
+            x.load_factor,
+            x.iterations,
+            x.bisections,
+            e13(x.eps_u),
+            e13(x.eps_p),
+            e13(x.eps_w),
+            x.state_changes,
+            x.factorizations,
+            x.open,
+            x.closed,
+            x.slipping
+        );
+    }
+    let _ = writeln!(out);
+    if nl.gaps.is_empty() {
+        return;
+    }
+    if nl.intout {
+        for i in &nl.increments {
+            heading(
+                out,
+                r,
+                sc,
+                &format!(
+                    "GAP ELEMENTS (CGAP) INCREMENT {} LOAD FACTOR {:.4}",
+                    i.report.increment, i.report.load_factor
+                ),
+            );
+            gap_table(out, &i.gaps);
+        }
+    } else {
+        heading(out, r, sc, "GAP ELEMENTS (CGAP)");
+        gap_table(out, &nl.gaps);
+    }
+}
+
 /// Render the whole report.
 pub fn render(r: &RunResults) -> String {
     let mut out = String::new();
@@ -189,6 +279,9 @@ pub fn render(r: &RunResults) -> String {
         if !sc.stresses.is_empty() {
             heading(&mut out, r, sc, "STRESSES IN ELEMENTS");
             element_table(&mut out, &sc.stresses);
+        }
+        if let Some(nl) = &sc.nonlinear {
+            nonlinear_tables(&mut out, r, sc, nl);
         }
         if let Some(res) = sc.residual {
             let _ = writeln!(

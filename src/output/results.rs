@@ -104,6 +104,46 @@ pub struct SubcaseResults {
     /// Relative equilibrium residual of the solve.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub residual: Option<f64>,
+    /// SOL 106: per-increment convergence and gap results.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub nonlinear: Option<NonlinearOutput>,
+}
+
+/// Resolved PGAP values of one gap (KA possibly automatic).
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct GapPropertyRow {
+    pub element: u32,
+    pub ka: f64,
+    pub kb: f64,
+    pub kt: f64,
+    pub mu1: f64,
+    pub mu2: f64,
+    pub u0: f64,
+    pub f0: f64,
+    /// KA was blank: ka = factor x adjacent_stiffness.
+    pub ka_automatic: bool,
+    pub adjacent_stiffness: f64,
+}
+
+/// SOL 106 results of one subcase: gap forces (element axes, axial compression positive),
+/// status (open / closed (frictionless) / stick / slip) and relative displacements per
+/// increment, and at the end of the subcase.
+#[derive(Clone, Debug, Serialize, Default, PartialEq)]
+pub struct NonlinearOutput {
+    /// NLPARM id and values used.
+    pub nlparm: u32,
+    pub ninc: usize,
+    pub max_iter: usize,
+    pub conv: String,
+    pub eps_u: f64,
+    pub eps_p: f64,
+    pub eps_w: f64,
+    /// INTOUT: the f06 lists every increment's gaps (the JSON always does).
+    pub intout: bool,
+    pub increments: Vec<crate::solvers::nonlinear::IncrementResult>,
+    pub gaps: Vec<crate::solvers::nonlinear::GapRow>,
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub gap_properties: Vec<GapPropertyRow>,
 }
 
 /// One diagnostic as JSON.

@@ -1,9 +1,11 @@
 //! Global solvers: sparse Cholesky with nested-dissection ordering, statics, Lanczos normal
 //! modes with a Sturm check, nonlinear gap statics.
 
+pub mod contact2d;
 pub mod factor;
 pub mod lanczos;
 pub mod modes;
+pub mod nonlinear;
 pub mod ordering;
 pub mod statics;
 

@@ -809,6 +809,28 @@ impl Pgap {
         let kt = f.real_or(7, "KT");
         let mu1 = f.real_or(8, "MU1").unwrap_or(0.0);
         let mu2 = f.real_or(9, "MU2");
+        // Ranges of the QRG (KA > 0; KB, KT, MU1, MU2 >= 0; MU2 <= MU1): a value outside them
+        // has no meaning for the force law, so it is refused rather than clipped.
+        for (n, name, v, strict) in [
+            (5, "KA", ka, true),
+            (6, "KB", kb, false),
+            (7, "KT", kt, false),
+            (8, "MU1", Some(mu1), false),
+            (9, "MU2", mu2, false),
+        ] {
+            if v.is_some_and(|v| v.is_nan() || v < 0.0 || (strict && v == 0.0)) {
+                let want = if strict { "> 0" } else { ">= 0" };
+                f.push(raw.field_error("E1305", n, name, format!("{name} must be {want}")));
+            }
+        }
+        if mu2.is_some_and(|m| m > mu1) {
+            f.push(raw.field_error(
+                "E1305",
+                9,
+                "MU2",
+                format!("MU2 (kinetic friction) must not exceed MU1 = {mu1} (static friction)"),
+            ));
+        }
         if f.real_or(10, "TMAX").is_some_and(|t| t != 0.0) {
             f.unsupported(
                 10,

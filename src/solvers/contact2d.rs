@@ -1,0 +1,1148 @@
+//! Plane-strain contact models: two meshed bodies joined by CGAP elements at candidate
+//! contact node pairs, solved by the SOL 106 gap solver ([`super::nonlinear`]).
+//!
+//! Two layers:
+//! - [`ContactProblem`]: any two plane meshes (CPLSTN3/4/6/8 node lists), materials, supports,
+//!   enforced displacements and loads, and the node pairs that may touch (with the contact
+//!   normal and initial opening). `solve` returns node displacements, reactions and the gap
+//!   forces; `model` gives the [`Model`] (and `to_bdf` the deck) for other uses. This is the
+//!   API the tooth-pair contact compliance (C_c) builds on.
+//! - [`HertzSpec`] / [`solve_hertz`]: a cylinder on a plane or two cylinders, meshed with
+//!   eight-node quads (six-node triangles at the cylinder centre), refined at the contact per
+//!   Coy & Chao (thesis eq. 3.13), symmetric about the load line (half model), loaded by
+//!   moving the cylinder's centre line. Returns the contact half-width, the pressure
+//!   distribution and the approach, with the Hertz, Johnson, Weber and Palmgren values at the
+//!   same load for comparison.
+//!
+//! Units: consistent (the verification uses SI: m, N, Pa; line load in N/m).
+#![allow(clippy::needless_range_loop)]
+
+use crate::assembly::Library;
+use crate::diag::Diagnostic;
+use crate::ids::{CoordId, ElemId, GridId, NodeIdx, SetId};
+use crate::material::Isotropic;
+use crate::model::{
+    Element, ElementKind, GapProperty, LoadSet, Model, NodalLoad, Node, NonlinearParams,
+    OutputRequests, Sol, SpcEntry, Subcase,
+};
+use crate::solvers::nonlinear::{self, GapRow, IncrementReport, Options};
+use nalgebra::{DMatrix, DVector, Vector3};
+use std::f64::consts::PI;
+use std::fmt::Write as _;
+
+/// A plane mesh: node coordinates (x, y) and elements as node lists in NASTRAN order
+/// (3, 4, 6 or 8 nodes: CPLSTN3/4/6/8, corners counter-clockwise then mid-sides).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct PlaneMesh {
+    pub nodes: Vec<[f64; 2]>,
+    pub elements: Vec<Vec<usize>>,
+}
+
+/// One body: mesh, material, supports and loads (node indices into its mesh).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Body {
+    pub mesh: PlaneMesh,
+    pub material: Isotropic,
+    /// (node, component 0 = x / 1 = y, enforced value; 0 for a support).
+    pub fixed: Vec<(usize, u8, f64)>,
+    /// (node, force (Fx, Fy) per thickness `ContactProblem::thickness`).
+    pub loads: Vec<(usize, [f64; 2])>,
+}
+
+/// A candidate contact: node `a` of body 0 against node `b` of body 1.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ContactPair {
+    pub a: usize,
+    pub b: usize,
+    /// Unit contact normal pointing from body 0 into body 1 (a moving along it closes).
+    pub normal: [f64; 2],
+    /// Initial opening along the normal (>= 0 separated, 0 touching).
+    pub u0: f64,
+}
+
+/// A two-body contact problem.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ContactProblem {
+    pub bodies: [Body; 2],
+    /// Plane-strain thickness (PPLANE T; 1 gives results per unit length).
+    pub thickness: f64,
+    pub pairs: Vec<ContactPair>,
+    /// Gap KA; `None` = automatic (`ka_factor` x the adjacent stiffness).
+    pub ka: Option<f64>,
+    pub ka_factor: f64,
+    /// Friction coefficient (MU1 = MU2; KT = MU1 KA); 0 = frictionless.
+    pub mu: f64,
+    /// Load increments (NLPARM NINC), iterations (MAXITER) and load tolerance (EPSP).
+    pub ninc: usize,
+    pub max_iter: usize,
+    pub eps_p: f64,
+}
+
+impl ContactProblem {
+    /// A problem with default solver settings (automatic KA 1000x, frictionless, 4
+    /// increments, 40 iterations, EPSP 1e-8).
+    pub fn new(bodies: [Body; 2], thickness: f64, pairs: Vec<ContactPair>) -> Self {
+        ContactProblem {
+            bodies,
+            thickness,
+            pairs,
+            ka: None,
+            ka_factor: nonlinear::KA_AUTO_FACTOR,
+            mu: 0.0,
+            ninc: 4,
+            max_iter: 40,
+            eps_p: 1e-8,
+        }
+    }
+}
+
+/// The model of a problem and where its pieces went.
+#[derive(Clone, Debug)]
+pub struct ContactModel {
+    pub model: Model,
+    /// Grid id of body k's node i is `grid_offset[k] + i + 1`.
+    pub grid_offset: [u32; 2],
+    /// Element id of gap pair j is `gap_offset + j + 1`.
+    pub gap_offset: u32,
+}
+
+/// Solution of a contact problem (end of the load).
+#[derive(Clone, Debug)]
+pub struct ContactSolution {
+    /// Displacements (x, y) of each body's nodes.
+    pub u: [Vec<[f64; 2]>; 2],
+    /// Reactions (x, y) at each body's fixed components (zero elsewhere).
+    pub reactions: [Vec<[f64; 2]>; 2],
+    /// Gap results per pair (axial force = contact force per thickness x thickness).
+    pub pairs: Vec<GapRow>,
+    /// KA of each pair.
+    pub ka: Vec<f64>,
+    pub increments: Vec<IncrementReport>,
+    /// Free equations, factorizations, iterations.
+    pub equations: usize,
+    pub factorizations: usize,
+    pub iterations: usize,
+}
+
+const PLANE_PS: u8 = 0b11_1100; // T3, R1, R2, R3: plane strain in x-y
+
+impl ContactProblem {
+    /// The gearfe model: grids (T3 and rotations permanently constrained), CPLSTN elements,
+    /// CGAP elements with the pair normal as gap x axis, SPC set 1, load set 2, NLPARM 1,
+    /// one SOL 106 subcase.
+    pub fn model(&self) -> ContactModel {
+        let mut m = Model {
+            title: "gearfe 2D contact model".into(),
+            sol: Some(Sol::Nonlinear),
+            ..Default::default()
+        };
+        let n0 = self.bodies[0].mesh.nodes.len() as u32;
+        let offs = [0u32, n0];
+        for (k, b) in self.bodies.iter().enumerate() {
+            for (i, p) in b.mesh.nodes.iter().enumerate() {
+                let id = GridId(offs[k] + i as u32 + 1);
+                m.node_of.insert(id, NodeIdx(m.nodes.len() as u32));
+                m.nodes.push(Node {
+                    id,
+                    x: Vector3::new(p[0], p[1], 0.0),
+                    cd: CoordId(0),
+                    frame: None,
+                    ps: PLANE_PS,
+                    ncomp: 6,
+                    span: None,
+                });
+            }
+        }
+        let nidx = |k: usize, i: usize| NodeIdx(offs[k] + i as u32);
+        let mut eid = 0u32;
+        for (k, b) in self.bodies.iter().enumerate() {
+            for el in &b.mesh.elements {
+                eid += 1;
+                let card = match el.len() {
+                    3 => "CPLSTN3",
+                    4 => "CPLSTN4",
+                    6 => "CPLSTN6",
+                    _ => "CPLSTN8",
+                };
+                m.elements.push(Element {
+                    id: ElemId(eid),
+                    card,
+                    kind: ElementKind::Plane {
+                        nodes: el.iter().map(|&i| nidx(k, i)).collect(),
+                        mat: b.material,
+                        t: self.thickness,
+                        plane_strain: true,
+                    },
+                    span: None,
+                });
+            }
+        }
+        let gap_offset = eid;
+        for p in &self.pairs {
+            eid += 1;
+            let n = Vector3::new(p.normal[0], p.normal[1], 0.0);
+            m.elements.push(Element {
+                id: ElemId(eid),
+                card: "CGAP",
+                kind: ElementKind::Gap {
+                    nodes: [nidx(0, p.a), nidx(1, p.b)],
+                    prop: GapProperty {
+                        u0: p.u0,
+                        f0: 0.0,
+                        ka: self.ka,
+                        kb: None,
+                        kt: if self.mu == 0.0 { Some(0.0) } else { None },
+                        mu1: self.mu,
+                        mu2: self.mu,
+                    },
+                    v: Vector3::new(-n.y, n.x, 0.0),
+                    x_axis: Some(n),
+                },
+                span: None,
+            });
+        }
+        let mut spc = Vec::new();
+        let mut loads = LoadSet::default();
+        for (k, b) in self.bodies.iter().enumerate() {
+            for &(i, c, v) in &b.fixed {
+                spc.push(SpcEntry {
+                    node: nidx(k, i),
+                    comp: c,
+                    value: v,
+                });
+            }
+            for &(i, f) in &b.loads {
+                loads.nodal.push(NodalLoad {
+                    node: nidx(k, i),
+                    fm: [f[0], f[1], 0.0, 0.0, 0.0, 0.0],
+                });
+            }
+        }
+        m.spc_sets.insert(SetId(1), spc);
+        m.load_sets.insert(SetId(2), loads);
+        m.nonlinear.insert(SetId(1), self.params());
+        m.subcases.push(Subcase {
+            id: 1,
+            label: "contact".into(),
+            load: Some(SetId(2)),
+            spc: Some(SetId(1)),
+            method: None,
+            nlparm: Some(SetId(1)),
+            output: OutputRequests::default(),
+        });
+        ContactModel {
+            model: m,
+            grid_offset: offs,
+            gap_offset,
+        }
+    }
+
+    fn params(&self) -> NonlinearParams {
+        NonlinearParams {
+            id: SetId(1),
+            ninc: self.ninc.max(1),
+            max_iter: self.max_iter.max(1),
+            eps_u: 1e-2,
+            eps_p: self.eps_p,
+            eps_w: 1e-2,
+            conv_u: false,
+            conv_p: true,
+            conv_w: false,
+            intout: false,
+        }
+    }
+
+    /// Solve the problem.
+    pub fn solve(&self) -> Result<ContactSolution, Vec<Diagnostic>> {
+        let cm = self.model();
+        let m = &cm.model;
+        let opts = Options {
+            ka_factor: self.ka_factor,
+            ..Options::default()
+        };
+        let sol = nonlinear::solve(m, &m.subcases, &Library::for_model(m), &opts)?;
+        let (Some(r), Some(sys)) = (sol.results.last(), sol.systems.last()) else {
+            return Err(vec![Diagnostic::error("E3102", "contact model produced no result")]);
+        };
+        let dofs = &sys.dofs;
+        let get = |v: &[f64], k: usize, i: usize, c: u8| {
+            dofs.g_index(NodeIdx(cm.grid_offset[k] + i as u32), c)
+                .map_or(0.0, |g| v[g])
+        };
+        let per_body = |v: &[f64]| -> [Vec<[f64; 2]>; 2] {
+            [0, 1].map(|k| {
+                (0..self.bodies[k].mesh.nodes.len())
+                    .map(|i| [get(v, k, i, 0), get(v, k, i, 1)])
+                    .collect()
+            })
+        };
+        Ok(ContactSolution {
+            u: per_body(&r.u_g),
+            reactions: per_body(&r.q_g),
+            pairs: r.gaps.clone(),
+            ka: sol.gaps.iter().map(|g| g.props.ka).collect(),
+            increments: r.increments.iter().map(|i| i.report.clone()).collect(),
+            equations: dofs.n_f(),
+            factorizations: sol.timing.factorizations,
+            iterations: sol.timing.iterations,
+        })
+    }
+
+    /// The problem as a NASTRAN-style deck (free field, SOL 106) that `gearfe run` reads.
+    pub fn to_bdf(&self, title: &str) -> String {
+        let cm = self.model();
+        let m = &cm.model;
+        let mut s = String::new();
+        let _ = writeln!(s, "$ {title}\n$ written by gearfe::solvers::contact2d (plane strain, CGAP contact pairs)");
+        let _ = writeln!(s, "SOL 106\nCEND\nTITLE = {title}\nECHO = NONE\nSUBCASE 1\n  SPC = 1\n  LOAD = 2\n  NLPARM = 1\n  DISP = ALL\n  SPCFORCE = ALL\n  FORCE = ALL\nBEGIN BULK");
+        let p = self.params();
+        let _ = writeln!(
+            s,
+            "NLPARM,1,{},,,,{},P,NO\n,{:e},{:e},{:e}",
+            p.ninc, p.max_iter, p.eps_u, p.eps_p, p.eps_w
+        );
+        for (k, b) in self.bodies.iter().enumerate() {
+            let mat = b.material;
+            let _ = writeln!(s, "MAT1,{},{:e},,{}", k + 1, mat.e, mat.nu);
+            let _ = writeln!(s, "PPLANE,{},{},{:e}", k + 1, k + 1, self.thickness);
+        }
+        for n in &m.nodes {
+            let _ = writeln!(s, "GRID,{},,{:.12e},{:.12e},0.,,3456", n.id, n.x.x, n.x.y);
+        }
+        for e in &m.elements {
+            match &e.kind {
+                ElementKind::Plane { nodes, .. } => {
+                    let pid = if nodes[0].0 < cm.grid_offset[1] { 1 } else { 2 };
+                    let ids: Vec<String> =
+                        nodes.iter().map(|n| m.node(*n).id.0.to_string()).collect();
+                    let _ = writeln!(s, "{},{},{},{}", e.card, e.id, pid, ids.join(","));
+                }
+                ElementKind::Gap {
+                    nodes, prop, x_axis, ..
+                } => {
+                    let pid = e.id.0;
+                    let x = x_axis.unwrap_or_else(|| Vector3::new(1.0, 0.0, 0.0));
+                    // the gap axes as a rectangular system: x = normal, y in plane
+                    let cid = e.id.0;
+                    let _ = writeln!(
+                        s,
+                        "CORD2R,{cid},0,0.,0.,0.,0.,0.,1.\n,{:.12e},{:.12e},0.",
+                        x.x, x.y
+                    );
+                    let _ = writeln!(
+                        s,
+                        "PGAP,{pid},{:.12e},0.,{},,{}",
+                        prop.u0,
+                        prop.ka.map_or(String::new(), |k| format!("{k:e}")),
+                        prop.kt.map_or(String::new(), |k| format!("{k:e}"))
+                    );
+                    let _ = writeln!(
+                        s,
+                        "CGAP,{},{pid},{},{},,,,{cid}",
+                        e.id,
+                        m.node(nodes[0]).id,
+                        m.node(nodes[1]).id
+                    );
+                }
+                _ => {}
+            }
+        }
+        for e in m.spc_sets.get(&SetId(1)).into_iter().flatten() {
+            let _ = writeln!(
+                s,
+                "SPC,1,{},{},{:e}",
+                m.node(e.node).id,
+                e.comp + 1,
+                e.value
+            );
+        }
+        for l in m.load_sets.get(&SetId(2)).into_iter().flat_map(|l| &l.nodal) {
+            let f = (l.fm[0] * l.fm[0] + l.fm[1] * l.fm[1]).sqrt();
+            if f > 0.0 {
+                let _ = writeln!(
+                    s,
+                    "FORCE,2,{},0,{:e},{:e},{:e},0.",
+                    m.node(l.node).id,
+                    f,
+                    l.fm[0] / f,
+                    l.fm[1] / f
+                );
+            }
+        }
+        let _ = writeln!(s, "ENDDATA");
+        s
+    }
+}
+
+// ---------------------------------------------------------------------------------------
+// Hertz line contact: formulas
+
+/// Hertz line contact of two cylinders (r2 = infinity for a plane), same material.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct HertzLine {
+    /// Line load [N/m].
+    pub w: f64,
+    /// Effective radius R* (1/R* = 1/R1 + 1/R2).
+    pub r_star: f64,
+    /// Contact modulus E* (1/E* = 2 (1 - nu^2) / E).
+    pub e_star: f64,
+    /// Half-width a = sqrt(4 w R* / (pi E*)).
+    pub a: f64,
+    /// Peak pressure p0 = 2 w / (pi a).
+    pub p0: f64,
+}
+
+impl HertzLine {
+    pub fn new(w: f64, r1: f64, r2: Option<f64>, e: f64, nu: f64) -> Self {
+        let r_star = match r2 {
+            Some(r2) => 1.0 / (1.0 / r1 + 1.0 / r2),
+            None => r1,
+        };
+        let e_star = e / (2.0 * (1.0 - nu * nu));
+        let a = (4.0 * w * r_star / (PI * e_star)).sqrt();
+        HertzLine {
+            w,
+            r_star,
+            e_star,
+            a,
+            p0: 2.0 * w / (PI * a),
+        }
+    }
+    /// Hertz pressure at x.
+    pub fn pressure(&self, x: f64) -> f64 {
+        if x.abs() >= self.a {
+            0.0
+        } else {
+            self.p0 * (1.0 - (x / self.a).powi(2)).sqrt()
+        }
+    }
+}
+
+/// Johnson (Contact Mechanics 1985, eq. 5.36 form; gear-domain.md 2.5): approach of the centre
+/// of a cylinder of radius rho in diametral compression to its contact, per contact,
+/// w (1 - nu^2) / (pi E) (2 ln(4 rho / a) - 1). Reference point: the cylinder centre.
+pub fn johnson_centre_approach(w: f64, e: f64, nu: f64, rho: f64, a: f64) -> f64 {
+    w * (1.0 - nu * nu) / (PI * e) * (2.0 * (4.0 * rho / a).ln() - 1.0)
+}
+
+/// Weber (1949; gear-domain.md 2.3(c)): plane-strain flattening of a half-plane between the
+/// contact centre and a point at depth h below it on the load line (the tooth centre line),
+/// 2 w (1 - nu^2) / (pi E) [ln(2 h / a) - nu / (2 (1 - nu))]. Reference point: depth h.
+pub fn weber_depth_approach(w: f64, e: f64, nu: f64, h: f64, a: f64) -> f64 {
+    2.0 * w * (1.0 - nu * nu) / (PI * e) * ((2.0 * h / a).ln() - nu / (2.0 * (1.0 - nu)))
+}
+
+/// Palmgren (1959; gear-domain.md 2.5): empirical approach of a steel roller and a flat
+/// raceway, delta = 3.84e-5 Q^0.9 / l^0.8 [mm] with Q [N] and length l [mm]; here with w
+/// [N/m] and l = 1 m of length, returned in m. Reference: roller-raceway mutual approach as
+/// measured (no stated points; independent of the radius); steel only.
+pub fn palmgren_approach(w: f64) -> f64 {
+    let l_mm: f64 = 1000.0;
+    let q: f64 = w; // N over 1 m
+    3.84e-5 * q.powf(0.9) / l_mm.powf(0.8) * 1e-3
+}
+
+/// Coy & Chao (1982; thesis eq. 3.13): element size along the loaded edge for aspect ratio
+/// c/e (0.9 < c/e < 3) and Hertz contact width b = 2a: e = b (1.2 - 0.2 c/e).
+pub fn coy_chao_element_size(contact_width_b: f64, aspect_c_over_e: f64) -> f64 {
+    contact_width_b * (1.2 - 0.2 * aspect_c_over_e)
+}
+
+// ---------------------------------------------------------------------------------------
+// Hertz line contact: FE model
+
+/// A Hertz verification case: cylinder (radius r1) on a plane (r2 = None) or on a second
+/// cylinder (r2), same isotropic material, plane strain, line load `load` [N/m].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct HertzSpec {
+    pub r1: f64,
+    pub r2: Option<f64>,
+    pub e: f64,
+    pub nu: f64,
+    pub load: f64,
+    /// Element size along the contact surface in the contact zone; `None` = Coy & Chao
+    /// ([`coy_chao_element_size`] with `aspect` and the Hertz width of `load`).
+    pub element_size: Option<f64>,
+    /// Element aspect c/e at the contact (size normal to the surface / along it).
+    pub aspect: f64,
+    /// Half-length of the uniformly refined contact zone, in Hertz half-widths a (gaps are
+    /// placed at every surface node of the zone).
+    pub zone: f64,
+    /// Growth ratio of element sizes away from the zone.
+    pub growth: f64,
+    /// Plane body: depth and half-length in cylinder radii r1.
+    pub block: f64,
+    /// Plane body: depth of the approach reference point (Weber's h), in a.
+    pub depth_h: f64,
+    pub ka_factor: f64,
+    pub ninc: usize,
+}
+
+impl HertzSpec {
+    /// Steel defaults (E 206 GPa, nu 0.3), c/e = 1, zone 2.5 a, growth 1.3, KA 1000x.
+    pub fn new(r1: f64, r2: Option<f64>, load: f64) -> Self {
+        HertzSpec {
+            r1,
+            r2,
+            e: 206e9,
+            nu: 0.3,
+            load,
+            element_size: None,
+            aspect: 1.0,
+            zone: 2.5,
+            growth: 1.3,
+            block: 1.0,
+            depth_h: 10.0,
+            ka_factor: nonlinear::KA_AUTO_FACTOR,
+            ninc: 2,
+        }
+    }
+    pub fn hertz(&self) -> HertzLine {
+        HertzLine::new(self.load, self.r1, self.r2, self.e, self.nu)
+    }
+    /// The contact-zone element size used.
+    pub fn element_size(&self) -> f64 {
+        self.element_size
+            .unwrap_or_else(|| coy_chao_element_size(2.0 * self.hertz().a, self.aspect))
+    }
+}
+
+/// Result of a Hertz case (per unit length).
+#[derive(Clone, Debug)]
+pub struct HertzResult {
+    /// Line load reached [N/m] (sum of the contact forces, full width).
+    pub load: f64,
+    /// Hertz at that load.
+    pub hertz: HertzLine,
+    /// FE contact half-width, peak pressure, pressure (x, p) at the surface nodes of body 0.
+    pub half_width: f64,
+    pub peak_pressure: f64,
+    pub pressure: Vec<[f64; 2]>,
+    /// Peak pressure from the consistent recovery ([`consistent_pressure`]).
+    pub peak_pressure_consistent: f64,
+    /// FE approach between the reference points: centre of cylinder 1 to the centre of
+    /// cylinder 2, or (plane) to the point at depth `depth` below the contact.
+    pub approach: f64,
+    pub depth: Option<f64>,
+    /// The formulas at the FE load, same reference points: Johnson (cylinders' centres),
+    /// Weber (plane, depth h) + Johnson (cylinder), Palmgren (empirical total).
+    pub johnson: f64,
+    pub weber: Option<f64>,
+    pub palmgren: f64,
+    /// Predicted penalty part of the approach (centre gap force / its KA) relative to it.
+    pub penalty_predicted: f64,
+    pub element_size: f64,
+    pub equations: usize,
+    pub gaps: usize,
+    pub solves: usize,
+}
+
+/// Graded 1D positions from 0: `k` uniform steps of `e`, then steps growing by `g` until
+/// `end` (the last step stretched or merged so `end` is hit).
+fn graded(e: f64, k: usize, g: f64, end: f64) -> Vec<f64> {
+    let mut v: Vec<f64> = (0..=k).map(|i| i as f64 * e).collect();
+    let mut step = e;
+    loop {
+        let last = *v.last().unwrap_or(&0.0);
+        if last >= end - 1e-12 * end {
+            break;
+        }
+        step *= g;
+        if last + step * 1.5 >= end {
+            v.push(end);
+            break;
+        }
+        v.push(last + step);
+    }
+    v
+}
+
+/// Structured lattice of a mapped block with quadratic elements: corner parameters `s` (along
+/// the surface, index j) and `t` (into the body, index i; t = 0 at the surface), a point map,
+/// and whether row i = last is a collapsed centre (triangle fan).
+struct Lattice {
+    nodes: Vec<[f64; 2]>,
+    /// node index per lattice point (2 ns + 1) x (2 nt + 1), usize::MAX if none.
+    id: Vec<usize>,
+    ns: usize,
+    elements: Vec<Vec<usize>>,
+}
+
+impl Lattice {
+    fn at(&self, i: usize, j: usize) -> usize {
+        self.id[i * (2 * self.ns + 1) + j]
+    }
+}
+
+fn mid(v: &[f64], l: usize) -> f64 {
+    if l % 2 == 0 {
+        v[l / 2]
+    } else {
+        0.5 * (v[l / 2] + v[l / 2 + 1])
+    }
+}
+
+fn signed_area(p: &[[f64; 2]]) -> f64 {
+    let n = p.len();
+    (0..n)
+        .map(|i| {
+            let (a, b) = (p[i], p[(i + 1) % n]);
+            a[0] * b[1] - b[0] * a[1]
+        })
+        .sum::<f64>()
+        * 0.5
+}
+
+/// Build a lattice: `sj(l)` surface parameter at half-index l, `ti(l)` depth parameter at
+/// half-index l (l = 0 surface), `map(s, t)` the point; if `fan`, the deepest row collapses
+/// to one node (centre) and the last element row are six-node triangles.
+fn lattice(
+    s: &[f64],
+    t: &[f64],
+    s_at: &dyn Fn(usize) -> f64,
+    map: &dyn Fn(f64, f64) -> [f64; 2],
+    fan: bool,
+) -> Lattice {
+    let ns = s.len() - 1;
+    let nt = t.len() - 1;
+    let (cols, rows) = (2 * ns + 1, 2 * nt + 1);
+    let mut id = vec![usize::MAX; cols * rows];
+    let mut nodes = Vec::new();
+    for i in 0..rows {
+        for j in 0..cols {
+            if i % 2 == 1 && j % 2 == 1 {
+                continue;
+            }
+            if fan && i == rows - 1 && j > 0 {
+                id[i * cols + j] = id[i * cols];
+                continue;
+            }
+            if fan && i == rows - 2 && j % 2 == 1 {
+                continue;
+            }
+            id[i * cols + j] = nodes.len();
+            nodes.push(map(s_at(j), mid(t, i)));
+        }
+    }
+    let mut lat = Lattice {
+        nodes,
+        id,
+        ns,
+        elements: Vec::new(),
+    };
+    for p in 0..nt {
+        for q in 0..ns {
+            let (i0, j0) = (2 * p, 2 * q);
+            let mut el: Vec<usize> = if fan && p == nt - 1 {
+                // triangle: two surface-side corners and the centre
+                vec![
+                    lat.at(i0, j0),
+                    lat.at(i0, j0 + 2),
+                    lat.at(i0 + 2, j0),
+                    lat.at(i0, j0 + 1),
+                    lat.at(i0 + 1, j0 + 2),
+                    lat.at(i0 + 1, j0),
+                ]
+            } else {
+                vec![
+                    lat.at(i0, j0),
+                    lat.at(i0, j0 + 2),
+                    lat.at(i0 + 2, j0 + 2),
+                    lat.at(i0 + 2, j0),
+                    lat.at(i0, j0 + 1),
+                    lat.at(i0 + 1, j0 + 2),
+                    lat.at(i0 + 2, j0 + 1),
+                    lat.at(i0 + 1, j0),
+                ]
+            };
+            let nc = el.len() / 2;
+            let corners: Vec<[f64; 2]> = el[..nc].iter().map(|&k| lat.nodes[k]).collect();
+            if signed_area(&corners) < 0.0 {
+                el = if nc == 3 {
+                    vec![el[0], el[2], el[1], el[5], el[4], el[3]]
+                } else {
+                    vec![el[0], el[3], el[2], el[1], el[7], el[6], el[5], el[4]]
+                };
+            }
+            lat.elements.push(el);
+        }
+    }
+    lat
+}
+
+/// Mesh of one body of a Hertz case: the lattice plus the surface nodes of the zone.
+struct HertzBody {
+    lat: Lattice,
+    /// Zone surface nodes, j = 0 .. 2K (x ascending from the load line).
+    surface: Vec<usize>,
+    /// Nodes on the load line (x = 0).
+    axis: Vec<usize>,
+    /// Nodes where the load is applied / reacted: the cylinder's centre line (diameter) or
+    /// the block's bottom.
+    far: Vec<usize>,
+    /// Block: node on the load line at depth h.
+    depth_node: Option<(usize, f64)>,
+}
+
+/// Quarter cylinder (x >= 0) touching the origin from above (centre at (0, r)) or from below
+/// (centre at (0, -r)); the quadrant between the load line and the horizontal diameter.
+fn cylinder_body(r: f64, e: f64, k: usize, c: f64, g: f64, above: bool) -> HertzBody {
+    // surface parameter: x in the zone, then angle; store the angle theta per corner
+    let zone_x: Vec<f64> = (0..=k).map(|i| i as f64 * e).collect();
+    let mut theta: Vec<f64> = zone_x.iter().map(|x| (x / r).min(1.0).asin()).collect();
+    let mut step = e / r;
+    loop {
+        let last = *theta.last().unwrap_or(&0.0);
+        if last >= PI / 2.0 - 1e-12 {
+            break;
+        }
+        step *= g;
+        if last + 1.5 * step >= PI / 2.0 {
+            theta.push(PI / 2.0);
+            break;
+        }
+        theta.push(last + step);
+    }
+    // depth from the surface: c, growing, until ~0.8 r; the rest is the triangle fan
+    let mut depth = vec![0.0];
+    let mut st = c;
+    while *depth.last().unwrap_or(&0.0) + st < 0.8 * r {
+        let d = *depth.last().unwrap_or(&0.0) + st;
+        depth.push(d);
+        st *= g;
+    }
+    depth.push(r);
+    let th = theta.clone();
+    let s_at = move |l: usize| -> f64 {
+        // zone mid-sides at the mean x (so the two bodies' pair nodes share x), else mean angle
+        if l % 2 == 1 && l / 2 < k {
+            ((mid(&zone_x, l)) / r).asin()
+        } else {
+            mid(&th, l)
+        }
+    };
+    // above: centre at (0, r); else centre at (0, -r)
+    let sign = if above { 1.0 } else { -1.0 };
+    let map = move |th: f64, d: f64| -> [f64; 2] {
+        let rr = r - d;
+        [rr * th.sin(), sign * (r - rr * th.cos())]
+    };
+    let lat = lattice(&theta, &depth, &s_at, &map, true);
+    let surface = (0..=2 * k).map(|j| lat.at(0, j)).collect();
+    let rows = 2 * (depth.len() - 1) + 1;
+    let cols = 2 * (theta.len() - 1) + 1;
+    let axis = (0..rows).map(|i| lat.at(i, 0)).collect();
+    let far = (0..rows)
+        .filter(|i| !(i % 2 == 1 && (cols - 1) % 2 == 1))
+        .map(|i| lat.at(i, cols - 1))
+        .collect();
+    HertzBody {
+        lat,
+        surface,
+        axis,
+        far,
+        depth_node: None,
+    }
+}
+
+/// Block under the contact: x in [0, half], depth [0, h_block]; refined zone at the contact.
+fn block_body(e: f64, k: usize, c: f64, g: f64, size: f64, h_ref: f64) -> HertzBody {
+    let xs = graded(e, k, g, size);
+    let mut ds = vec![0.0];
+    let mut st = c;
+    loop {
+        let last = *ds.last().unwrap_or(&0.0);
+        if last >= size - 1e-12 {
+            break;
+        }
+        if last + 1.5 * st >= size {
+            ds.push(size);
+            break;
+        }
+        // keep a corner close to the reference depth
+        let next = last + st;
+        if last < h_ref && next > h_ref && (next - h_ref) < 0.5 * st {
+            ds.push(h_ref);
+        } else {
+            ds.push(next);
+        }
+        st *= g;
+    }
+    let xs2 = xs.clone();
+    let s_at = move |l: usize| mid(&xs2, l);
+    let map = |x: f64, d: f64| [x, -d];
+    let lat = lattice(&xs, &ds, &s_at, &map, false);
+    let rows = 2 * (ds.len() - 1) + 1;
+    let cols = 2 * (xs.len() - 1) + 1;
+    let surface = (0..=2 * k).map(|j| lat.at(0, j)).collect();
+    let axis: Vec<usize> = (0..rows).map(|i| lat.at(i, 0)).collect();
+    let far = (0..cols)
+        .filter(|j| !((rows - 1) % 2 == 1 && j % 2 == 1))
+        .map(|j| lat.at(rows - 1, j))
+        .collect();
+    // the axis corner nearest the reference depth
+    let mut best = (axis[0], 0.0, f64::INFINITY);
+    for i in (0..rows).step_by(2) {
+        let n = lat.at(i, 0);
+        let d = -lat.nodes[n][1];
+        if (d - h_ref).abs() < best.2 {
+            best = (n, d, (d - h_ref).abs());
+        }
+    }
+    HertzBody {
+        lat,
+        surface,
+        axis,
+        far,
+        depth_node: Some((best.0, best.1)),
+    }
+}
+
+/// Pressures at the zone surface nodes from the gap forces by the row-sum (lumped) inverse
+/// of the quadratic edge "mass" t int N_i dx: exact for a uniform pressure, and free of the
+/// oscillation a consistent inverse shows at the contact edge.
+pub fn lumped_pressure(x: &[f64], f: &[f64], thickness: f64) -> Vec<f64> {
+    let n = x.len();
+    let mut wts = vec![0.0; n];
+    let mut k = 0;
+    while k + 2 < n {
+        let h = x[k + 2] - x[k];
+        wts[k] += h / 6.0;
+        wts[k + 1] += 2.0 * h / 3.0;
+        wts[k + 2] += h / 6.0;
+        k += 2;
+    }
+    (0..n)
+        .map(|i| {
+            if wts[i] > 0.0 {
+                f[i] / (thickness * wts[i])
+            } else {
+                0.0
+            }
+        })
+        .collect()
+}
+
+/// Pressures from nodal forces by the consistent quadratic edge mass (M p = F).
+pub fn consistent_pressure(x: &[f64], f: &[f64], thickness: f64) -> Vec<f64> {
+    let n = x.len();
+    let mut m = DMatrix::<f64>::zeros(n, n);
+    let mut k = 0;
+    while k + 2 < n {
+        let h = x[k + 2] - x[k];
+        let me = [[4.0, 2.0, -1.0], [2.0, 16.0, 2.0], [-1.0, 2.0, 4.0]];
+        for a in 0..3 {
+            for b in 0..3 {
+                m[(k + a, k + b)] += thickness * h / 30.0 * me[a][b];
+            }
+        }
+        k += 2;
+    }
+    for i in 0..n {
+        if m[(i, i)] == 0.0 {
+            m[(i, i)] = 1.0;
+        }
+    }
+    match m.lu().solve(&DVector::from_column_slice(f)) {
+        Some(p) => p.iter().copied().collect(),
+        None => lumped_pressure(x, f, thickness),
+    }
+}
+
+/// Contact half-width from nodal pressures: the edge lies between the last loaded node and
+/// the next; near the edge the Hertz pressure goes as sqrt(a - x), so p^2 is extrapolated
+/// linearly to zero through the last two loaded nodes (capped at the next node). With only
+/// the load-line node loaded, the middle of the interval to the next node.
+pub fn half_width_from_pressure(x: &[f64], p: &[f64]) -> f64 {
+    let tol = 1e-6 * p.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+    let Some(k) = (0..p.len()).rev().find(|&i| p[i] > tol) else {
+        return 0.0;
+    };
+    if k + 1 >= x.len() {
+        return x[k];
+    }
+    if k == 0 {
+        // only the load-line node carries load: the edge is somewhere before the next node
+        return 0.5 * x[1];
+    }
+    let (x1, x2) = (x[k - 1], x[k]);
+    let (q1, q2) = (p[k - 1] * p[k - 1], p[k] * p[k]);
+    if q1 <= q2 {
+        return x2;
+    }
+    (x2 + q2 * (x2 - x1) / (q1 - q2)).min(x[k + 1])
+}
+
+/// Build the contact problem of a Hertz case with the upper cylinder's centre line moved down
+/// by `delta` (displacement control).
+pub fn hertz_problem(spec: &HertzSpec, delta: f64) -> (ContactProblem, HertzMeta) {
+    let hz = spec.hertz();
+    let e = spec.element_size();
+    let k = ((spec.zone * hz.a / e).ceil() as usize).max(2);
+    let c = spec.aspect * e;
+    let g = spec.growth;
+    let mat = Isotropic::new(spec.e, spec.nu, 0.0);
+    let top = cylinder_body(spec.r1, e, k, c, g, true);
+    let (bot, plane) = match spec.r2 {
+        Some(r2) => (cylinder_body(r2, e, k, c, g, false), false),
+        None => (
+            block_body(
+                e,
+                k,
+                c,
+                g,
+                spec.block * spec.r1,
+                spec.depth_h * hz.a,
+            ),
+            true,
+        ),
+    };
+    let mut fixed0: Vec<(usize, u8, f64)> = top.axis.iter().map(|&n| (n, 0, 0.0)).collect();
+    fixed0.extend(top.far.iter().map(|&n| (n, 1, -delta)));
+    let mut fixed1: Vec<(usize, u8, f64)> = bot.axis.iter().map(|&n| (n, 0, 0.0)).collect();
+    fixed1.extend(bot.far.iter().map(|&n| (n, 1, 0.0)));
+    dedup(&mut fixed0);
+    dedup(&mut fixed1);
+    let pairs: Vec<ContactPair> = top
+        .surface
+        .iter()
+        .zip(&bot.surface)
+        .map(|(&a, &b)| ContactPair {
+            a,
+            b,
+            normal: [0.0, -1.0],
+            u0: (top.lat.nodes[a][1] - bot.lat.nodes[b][1]).max(0.0),
+        })
+        .collect();
+    let xs: Vec<f64> = top.surface.iter().map(|&n| top.lat.nodes[n][0]).collect();
+    let meta = HertzMeta {
+        x: xs,
+        depth_node: bot.depth_node,
+        far_top: top.far.clone(),
+        plane,
+        element_size: e,
+    };
+    let mut p = ContactProblem::new(
+        [
+            Body {
+                mesh: PlaneMesh {
+                    nodes: top.lat.nodes,
+                    elements: top.lat.elements,
+                },
+                material: mat,
+                fixed: fixed0,
+                loads: Vec::new(),
+            },
+            Body {
+                mesh: PlaneMesh {
+                    nodes: bot.lat.nodes,
+                    elements: bot.lat.elements,
+                },
+                material: mat,
+                fixed: fixed1,
+                loads: Vec::new(),
+            },
+        ],
+        1.0,
+        pairs,
+    );
+    p.ka_factor = spec.ka_factor;
+    p.ninc = spec.ninc;
+    (p, meta)
+}
+
+fn dedup(v: &mut Vec<(usize, u8, f64)>) {
+    v.sort_by(|a, b| (a.0, a.1).cmp(&(b.0, b.1)));
+    v.dedup_by(|a, b| a.0 == b.0 && a.1 == b.1);
+}
+
+/// Where a Hertz case's quantities live in its problem.
+#[derive(Clone, Debug)]
+pub struct HertzMeta {
+    /// x of the contact pairs (body 0 surface nodes).
+    pub x: Vec<f64>,
+    /// Plane: node on the load line at depth h, and the depth.
+    pub depth_node: Option<(usize, f64)>,
+    pub far_top: Vec<usize>,
+    pub plane: bool,
+    pub element_size: f64,
+}
+
+/// Evaluate one solved Hertz problem.
+fn evaluate(spec: &HertzSpec, meta: &HertzMeta, sol: &ContactSolution, delta: f64) -> HertzResult {
+    let f: Vec<f64> = sol.pairs.iter().map(|g| g.axial_force.max(0.0)).collect();
+    // half model: the load-line node carries half of its full-model force
+    let load = 2.0 * f.iter().sum::<f64>();
+    let hz = HertzLine::new(load.max(f64::MIN_POSITIVE), spec.r1, spec.r2, spec.e, spec.nu);
+    let p = lumped_pressure(&meta.x, &f, 1.0);
+    let a = half_width_from_pressure(&meta.x, &p);
+    let (approach, depth) = match meta.depth_node {
+        Some((n, d)) => (delta + sol.u[1][n][1], Some(d)),
+        None => (delta, None),
+    };
+    let johnson1 = johnson_centre_approach(load, spec.e, spec.nu, spec.r1, hz.a);
+    let (johnson, weber) = match (spec.r2, depth) {
+        (Some(r2), _) => (
+            johnson1 + johnson_centre_approach(load, spec.e, spec.nu, r2, hz.a),
+            None,
+        ),
+        (None, Some(d)) => (
+            johnson1,
+            Some(johnson1 + weber_depth_approach(load, spec.e, spec.nu, d, hz.a)),
+        ),
+        (None, None) => (johnson1, None),
+    };
+    let penalty_predicted = match (f.first(), sol.ka.first()) {
+        (Some(f0), Some(ka)) if approach > 0.0 => f0 / ka / approach,
+        _ => 0.0,
+    };
+    HertzResult {
+        load,
+        hertz: hz,
+        half_width: a,
+        peak_pressure: p.first().copied().unwrap_or(0.0),
+        peak_pressure_consistent: consistent_pressure(&meta.x, &f, 1.0)
+            .first()
+            .copied()
+            .unwrap_or(0.0),
+        pressure: meta.x.iter().zip(&p).map(|(x, p)| [*x, *p]).collect(),
+        approach,
+        depth,
+        johnson,
+        weber,
+        palmgren: palmgren_approach(load),
+        penalty_predicted,
+        element_size: meta.element_size,
+        equations: sol.equations,
+        gaps: sol.pairs.len(),
+        solves: 1,
+    }
+}
+
+/// Solve a Hertz case at its line load: displacement control of the cylinder's centre line,
+/// iterated (secant on log w vs log delta) until the contact force is within 1e-4 of `load`.
+pub fn solve_hertz(spec: &HertzSpec) -> Result<HertzResult, Vec<Diagnostic>> {
+    let hz = spec.hertz();
+    // first guess from the formulas at the target load
+    let guess = match spec.r2 {
+        Some(r2) => {
+            johnson_centre_approach(spec.load, spec.e, spec.nu, spec.r1, hz.a)
+                + johnson_centre_approach(spec.load, spec.e, spec.nu, r2, hz.a)
+        }
+        None => {
+            johnson_centre_approach(spec.load, spec.e, spec.nu, spec.r1, hz.a)
+                + weber_depth_approach(spec.load, spec.e, spec.nu, spec.block * spec.r1, hz.a)
+        }
+    };
+    let mut delta = guess;
+    let mut hist: Vec<(f64, f64)> = Vec::new();
+    let mut best: Option<HertzResult> = None;
+    for it in 0..8 {
+        let (prob, meta) = hertz_problem(spec, delta);
+        let sol = prob.solve()?;
+        let mut r = evaluate(spec, &meta, &sol, delta);
+        r.solves = it + 1;
+        let w = r.load;
+        let done = (w / spec.load - 1.0).abs() < 1e-4;
+        hist.push((delta, w));
+        best = Some(r);
+        if done || !(w > 0.0) {
+            break;
+        }
+        let pexp = if hist.len() >= 2 {
+            let (d0, w0) = hist[hist.len() - 2];
+            let q = (w / w0).ln() / (delta / d0).ln();
+            if q.is_finite() && q > 0.3 {
+                q
+            } else {
+                1.1
+            }
+        } else {
+            1.1
+        };
+        delta *= (spec.load / w).powf(1.0 / pexp);
+    }
+    best.ok_or_else(|| vec![Diagnostic::error("E3102", "Hertz case produced no result")])
+}
+
+// ---------------------------------------------------------------------------------------
+// Structured meshes
+
+/// Eight-node quad mesh of the rectangle spanned by corner coordinates `xs` x `ys`
+/// (ascending); node (i, j) of the doubled lattice (mid-sides at the mean coordinate) is
+/// returned by the index function.
+pub fn rectangle(xs: &[f64], ys: &[f64]) -> (PlaneMesh, impl Fn(usize, usize) -> usize) {
+    let s_at = |l: usize| mid(xs, l);
+    // lattice(): s along j (x), t along i (here y, ascending)
+    let map = |x: f64, y: f64| [x, y];
+    let lat = lattice(xs, ys, &s_at, &map, false);
+    let cols = 2 * (xs.len() - 1) + 1;
+    let id = lat.id.clone();
+    (
+        PlaneMesh {
+            nodes: lat.nodes,
+            elements: lat.elements,
+        },
+        move |i: usize, j: usize| id[i * cols + j],
+    )
+}
+
+/// Two stacked blocks of `nx` x `ny` eight-node quads each (width `w`, height `h` each, steel)
+/// touching along y = 0 at `n_gaps` node pairs around x = w/2; the lower block is clamped at
+/// its bottom, the upper block's top is moved down by `delta` (left edges on rollers).
+/// A benchmark and smoke-test geometry: equations = 4 (2 nx + 1)(2 ny + 1) - 4 nx ny.
+pub fn block_pair_problem(nx: usize, ny: usize, w: f64, h: f64, n_gaps: usize, delta: f64) -> ContactProblem {
+    let xs: Vec<f64> = (0..=nx).map(|i| w * i as f64 / nx as f64).collect();
+    let ys_lo: Vec<f64> = (0..=ny).map(|i| -h + h * i as f64 / ny as f64).collect();
+    let ys_up: Vec<f64> = (0..=ny).map(|i| h * i as f64 / ny as f64).collect();
+    let (lo, lo_at) = rectangle(&xs, &ys_lo);
+    let (up, up_at) = rectangle(&xs, &ys_up);
+    let (rows, cols) = (2 * ny + 1, 2 * nx + 1);
+    let mat = Isotropic::new(206e9, 0.3, 0.0);
+    let mut fix_lo = Vec::new();
+    let mut fix_up = Vec::new();
+    for j in 0..cols {
+        fix_lo.push((lo_at(0, j), 1, 0.0));
+        fix_lo.push((lo_at(0, j), 0, 0.0));
+        fix_up.push((up_at(rows - 1, j), 1, -delta));
+    }
+    for i in 0..rows {
+        let (a, b) = (lo_at(i, 0), up_at(i, 0));
+        if a != usize::MAX {
+            fix_lo.push((a, 0, 0.0));
+        }
+        if b != usize::MAX {
+            fix_up.push((b, 0, 0.0));
+        }
+    }
+    dedup(&mut fix_lo);
+    dedup(&mut fix_up);
+    let c = cols / 2;
+    let first = c.saturating_sub(n_gaps / 2);
+    let pairs = (first..(first + n_gaps).min(cols))
+        .map(|j| ContactPair {
+            a: up_at(0, j),
+            b: lo_at(rows - 1, j),
+            normal: [0.0, -1.0],
+            u0: 0.0,
+        })
+        .collect();
+    ContactProblem::new(
+        [
+            Body {
+                mesh: up,
+                material: mat,
+                fixed: fix_up,
+                loads: Vec::new(),
+            },
+            Body {
+                mesh: lo,
+                material: mat,
+                fixed: fix_lo,
+                loads: Vec::new(),
+            },
+        ],
+        1.0,
+        pairs,
+    )
+}

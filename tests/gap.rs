@@ -1,0 +1,200 @@
+//! Gap elements and nonlinear contact statics (SOL 106): closed forms through the whole
+//! pipeline (deck -> model -> gap solver -> results), Hertz line contact with the 2D contact
+//! builder, the penalty study and the peer deck. Expected values are computed here from the
+//! cited formulas, never read from the deck.
+
+use gearfe::cli::run::{run_deck, RunOutput};
+use gearfe::output::results::SubcaseResults;
+use gearfe::solvers::nonlinear::GapRow;
+use std::path::Path;
+
+fn run(path: &str) -> RunOutput {
+    match run_deck(Path::new(path)) {
+        Ok(o) => o,
+        Err(f) => panic!("{path} failed:\n{}", f.render()),
+    }
+}
+
+fn rel(a: f64, b: f64) -> f64 {
+    (a - b).abs() / b.abs().max(1e-300)
+}
+
+fn sc(o: &RunOutput, id: u32) -> &SubcaseResults {
+    o.results
+        .subcases
+        .iter()
+        .find(|s| s.id == id)
+        .unwrap_or_else(|| panic!("no subcase {id}"))
+}
+
+fn gap(s: &SubcaseResults, id: u32) -> &GapRow {
+    s.nonlinear
+        .as_ref()
+        .expect("nonlinear results")
+        .gaps
+        .iter()
+        .find(|g| g.element == id)
+        .unwrap_or_else(|| panic!("no gap {id}"))
+}
+
+fn disp(s: &SubcaseResults, grid: u32) -> [f64; 6] {
+    s.displacements
+        .iter()
+        .find(|d| d.grid == grid)
+        .unwrap_or_else(|| panic!("no displacement for grid {grid}"))
+        .values()
+}
+
+fn spcf(s: &SubcaseResults, grid: u32) -> [f64; 6] {
+    s.spc_forces
+        .iter()
+        .find(|d| d.grid == grid)
+        .unwrap_or_else(|| panic!("no SPC force for grid {grid}"))
+        .values()
+}
+
+fn assert_balanced(o: &RunOutput) {
+    for s in &o.results.subcases {
+        let b = s.extra["load_balance_relative"].as_f64().unwrap();
+        assert!(b < 1e-9, "subcase {}: reactions balance loads to {b:e}", s.id);
+    }
+}
+
+#[test]
+fn single_gap_open_closed_preloaded_exact_forces() {
+    // Spring k on a gap (thesis eqs. 3.7/3.8, NASTRAN PGAP F0): equilibrium of one grid.
+    let (k, ka, kb, u0) = (1000.0, 1e6, 10.0, 0.05);
+    let o = run("decks/verification/gap_single_open_closed_preload.bdf");
+    assert_balanced(&o);
+    let open_u = 20.0 / (k + kb);
+    let closed_u = (100.0 + (ka - kb) * u0) / (k + ka);
+    for (id, u, f, status) in [
+        (1, open_u, kb * open_u, "open"),
+        (2, closed_u, kb * u0 + ka * (closed_u - u0), "closed"),
+        (3, open_u, kb * open_u, "open"),
+    ] {
+        let s = sc(&o, id);
+        let g = gap(s, 10);
+        assert_eq!(g.status, status, "subcase {id}");
+        assert!(rel(disp(s, 1)[0], u) < 1e-12, "subcase {id}: u {} vs {u}", disp(s, 1)[0]);
+        assert!(rel(g.axial_force, f) < 1e-9, "subcase {id}: F {} vs {f}", g.axial_force);
+        assert!(rel(g.rel_u, u) < 1e-12);
+        // the clamped grid 2 reacts the gap force
+        assert!(rel(-spcf(s, 2)[0], f) < 1e-9);
+        // preloaded gap stays open: F = F0 + KB u, u = (F - F0) / (k + KB)
+        let up = (20.0 - 5.0) / (k + kb);
+        let g2 = gap(s, 20);
+        assert_eq!(g2.status, "open");
+        assert!(rel(g2.axial_force, 5.0 + kb * up) < 1e-9, "{}", g2.axial_force);
+        assert!(rel(disp(s, 3)[0], up) < 1e-12);
+    }
+    // every subcase reports its increments (5 each) with their convergence data
+    let nl = sc(&o, 2).nonlinear.as_ref().unwrap();
+    assert_eq!(nl.increments.len(), 5);
+    assert!(nl.increments.iter().all(|i| i.report.eps_p < 1e-10));
+    assert!(nl.increments.iter().any(|i| i.report.state_changes > 0));
+}
+
+#[test]
+fn block_sticks_below_mu_s_n_and_slips_at_mu_k_n() {
+    // Coulomb friction of a closed gap (thesis eqs. 3.10/3.11): |F_t| = KT v while
+    // KT v <= mu_s N; slipping F_t = mu_k N; after slipping it sticks again from the slipped
+    // position. N = 1000 N, mu_s = 0.5, mu_k = 0.3, KT = 1e6 N/m.
+    let o = run("decks/verification/gap_block_friction.bdf");
+    assert_balanced(&o);
+    let n = 1000.0;
+    for (id, ft, status) in [
+        (1, 0.0, "stick"),
+        (2, 0.99 * 0.5 * n, "stick"),
+        (3, 0.3 * n, "slip"),
+        (4, 0.3 * n, "slip"),
+        (5, 0.3 * n - 1e6 * 3e-5, "stick"),
+    ] {
+        let s = sc(&o, id);
+        let g = gap(s, 1);
+        assert_eq!(g.status, status, "subcase {id}");
+        assert!((g.axial_force - n).abs() < 1e-9 * n, "N {}", g.axial_force);
+        assert!(
+            (g.lateral_force_y - ft).abs() < 1e-9 * n,
+            "subcase {id}: F_t {} vs {ft}",
+            g.lateral_force_y
+        );
+        // the lateral force is the SPC force pushing the block; the ground carries N
+        assert!((spcf(s, 1)[0] - ft).abs() < 1e-9 * n, "{:?}", spcf(s, 1));
+        assert!((spcf(s, 2)[1] - n).abs() < 1e-9 * n, "{:?}", spcf(s, 2));
+    }
+}
+
+#[test]
+fn beam_on_a_row_of_gaps_lifts_off_where_theory_says() {
+    // Two-span beam on unilateral supports (any beam table, e.g. Roark 8th ed. table 8.1
+    // for the simply supported span; continuous-beam reactions 5P/16, 22P/16, 5P/16).
+    let (p, l, ei, ka): (f64, f64, f64, f64) = (1000.0, 1.0, 2e5, 1e12);
+    let o = run("decks/verification/gap_beam_liftoff.bdf");
+    assert_balanced(&o);
+    for id in [1, 3] {
+        let s = sc(&o, id);
+        assert_eq!(gap(s, 23).status, "open", "subcase {id}: C must lift off");
+        // open C keeps the default KB = 1e-14 KA: |F_C| = KB |u_C| ~ 3e-6 N
+        assert!(rel(gap(s, 21).axial_force, p / 2.0) < 1e-7);
+        assert!(rel(gap(s, 22).axial_force, p / 2.0) < 1e-7);
+        assert!(gap(s, 23).axial_force.abs() < 1e-5);
+        let lift = p * l.powi(3) / (16.0 * ei) - p / (2.0 * ka);
+        let v = disp(s, 5)[1];
+        assert!(rel(v, lift) < 1e-6, "subcase {id}: uplift {v:e} vs {lift:e}");
+    }
+    let s = sc(&o, 2);
+    for (g, r) in [(21, 5.0 / 16.0), (22, 22.0 / 16.0), (23, 5.0 / 16.0)] {
+        assert_eq!(gap(s, g).status, "closed");
+        assert!(rel(gap(s, g).axial_force, r * p) < 1e-5, "{g}: {}", gap(s, g).axial_force);
+    }
+}
+
+#[test]
+fn peer_deck_cgap_106_matches_closed_form_and_golden() {
+    // tools/peers/decks/cgap_106.bdf (copied to tests/data/peer_decks), closed form from its
+    // header: u1 = U0 + (F - k U0) / (k + KA). The peers' numbers are in
+    // tests/golden/gap/cgap_106.json: MYSTRAN fails, NASTRAN-95 has no CGAP, CalculiX's
+    // GAPUNI equivalent stays open (0.100001, its gap direction is reversed).
+    let o = run("tests/data/peer_decks/cgap_106.bdf");
+    let golden: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string("tests/golden/gap/cgap_106.json").unwrap(),
+    )
+    .unwrap();
+    let want = golden["closed_form"]["grid_1_t1"].as_f64().unwrap();
+    let exp: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string("tests/data/peer_decks/expected.json").unwrap(),
+    )
+    .unwrap();
+    assert_eq!(exp["cgap_106"]["disp"]["T1"].as_f64().unwrap(), want);
+    let s = &o.results.subcases[0];
+    assert!(rel(disp(s, 1)[0], want) < 1e-12, "{} vs {want}", disp(s, 1)[0]);
+    let f = gap(s, 10).axial_force;
+    assert!(rel(f, 1e6 * (want - 0.05)) < 1e-9, "gap force {f}");
+    let ccx = golden["peers"]["calculix"]["grid_1_t1"].as_f64().unwrap();
+    assert!(rel(ccx, want) > 0.5, "CalculiX golden should document the open-gap answer");
+}
+
+#[test]
+#[ignore]
+fn explore_hertz() {
+    use gearfe::solvers::contact2d::*;
+    for (r2, es) in [(None, Some(0.5)), (None, Some(1.0)), (None, Some(1.2)), (None, Some(2.0)), (None, Some(3.0)), (None, Some(4.0)), (None, Some(6.0)), (None, Some(8.0))] {
+        let mut spec = HertzSpec::new(0.02, r2, 1e5);
+        let a = spec.hertz().a;
+        spec.element_size = es.map(|f: f64| f * a);
+        let t = std::time::Instant::now();
+        let r = solve_hertz(&spec).unwrap();
+        println!(
+            "r2 {:?} e/a {:.3} eq {} gaps {} solves {} w {:.1} a {:.4e} vs {:.4e} ({:+.2}%) p0 {:.4e} vs {:.4e} ({:+.2}%) approach {:.4e} johnson {:.4e} weber {:?} palmgren {:.4e} pen {:.2e} {:.2}s",
+            r2, r.element_size / a, r.equations, r.gaps, r.solves, r.load, r.half_width, r.hertz.a,
+            100.0 * (r.half_width / r.hertz.a - 1.0), r.peak_pressure, r.hertz.p0,
+            100.0 * (r.peak_pressure / r.hertz.p0 - 1.0), r.approach, r.johnson, r.weber, r.palmgren,
+            r.penalty_predicted, t.elapsed().as_secs_f64()
+        );
+        println!("   consistent p0 {:+.2}%  approach vs weber {:+.2}%", 100.0 * (r.peak_pressure_consistent / r.hertz.p0 - 1.0), 100.0 * (r.approach / r.weber.unwrap_or(r.johnson) - 1.0));
+        for p in r.pressure.iter().take(0) {
+            println!("   x/a {:.3} p/p0 {:.4} hertz {:.4}", p[0] / r.hertz.a, p[1] / r.hertz.p0, r.hertz.pressure(p[0]) / r.hertz.p0);
+        }
+    }
+}

@@ -56,7 +56,11 @@ fn spcf(s: &SubcaseResults, grid: u32) -> [f64; 6] {
 fn assert_balanced(o: &RunOutput) {
     for s in &o.results.subcases {
         let b = s.extra["load_balance_relative"].as_f64().unwrap();
-        assert!(b < 1e-9, "subcase {}: reactions balance loads to {b:e}", s.id);
+        assert!(
+            b < 1e-9,
+            "subcase {}: reactions balance loads to {b:e}",
+            s.id
+        );
     }
 }
 
@@ -76,8 +80,16 @@ fn single_gap_open_closed_preloaded_exact_forces() {
         let s = sc(&o, id);
         let g = gap(s, 10);
         assert_eq!(g.status, status, "subcase {id}");
-        assert!(rel(disp(s, 1)[0], u) < 1e-12, "subcase {id}: u {} vs {u}", disp(s, 1)[0]);
-        assert!(rel(g.axial_force, f) < 1e-9, "subcase {id}: F {} vs {f}", g.axial_force);
+        assert!(
+            rel(disp(s, 1)[0], u) < 1e-12,
+            "subcase {id}: u {} vs {u}",
+            disp(s, 1)[0]
+        );
+        assert!(
+            rel(g.axial_force, f) < 1e-9,
+            "subcase {id}: F {} vs {f}",
+            g.axial_force
+        );
         assert!(rel(g.rel_u, u) < 1e-12);
         // the clamped grid 2 reacts the gap force
         assert!(rel(-spcf(s, 2)[0], f) < 1e-9);
@@ -85,7 +97,11 @@ fn single_gap_open_closed_preloaded_exact_forces() {
         let up = (20.0 - 5.0) / (k + kb);
         let g2 = gap(s, 20);
         assert_eq!(g2.status, "open");
-        assert!(rel(g2.axial_force, 5.0 + kb * up) < 1e-9, "{}", g2.axial_force);
+        assert!(
+            rel(g2.axial_force, 5.0 + kb * up) < 1e-9,
+            "{}",
+            g2.axial_force
+        );
         assert!(rel(disp(s, 3)[0], up) < 1e-12);
     }
     // every subcase reports its increments (5 each) with their convergence data
@@ -141,12 +157,19 @@ fn beam_on_a_row_of_gaps_lifts_off_where_theory_says() {
         assert!(gap(s, 23).axial_force.abs() < 1e-5);
         let lift = p * l.powi(3) / (16.0 * ei) - p / (2.0 * ka);
         let v = disp(s, 5)[1];
-        assert!(rel(v, lift) < 1e-6, "subcase {id}: uplift {v:e} vs {lift:e}");
+        assert!(
+            rel(v, lift) < 1e-6,
+            "subcase {id}: uplift {v:e} vs {lift:e}"
+        );
     }
     let s = sc(&o, 2);
     for (g, r) in [(21, 5.0 / 16.0), (22, 22.0 / 16.0), (23, 5.0 / 16.0)] {
         assert_eq!(gap(s, g).status, "closed");
-        assert!(rel(gap(s, g).axial_force, r * p) < 1e-5, "{g}: {}", gap(s, g).axial_force);
+        assert!(
+            rel(gap(s, g).axial_force, r * p) < 1e-5,
+            "{g}: {}",
+            gap(s, g).axial_force
+        );
     }
 }
 
@@ -157,10 +180,9 @@ fn peer_deck_cgap_106_matches_closed_form_and_golden() {
     // tests/golden/gap/cgap_106.json: MYSTRAN fails, NASTRAN-95 has no CGAP, CalculiX's
     // GAPUNI equivalent stays open (0.100001, its gap direction is reversed).
     let o = run("tests/data/peer_decks/cgap_106.bdf");
-    let golden: serde_json::Value = serde_json::from_str(
-        &std::fs::read_to_string("tests/golden/gap/cgap_106.json").unwrap(),
-    )
-    .unwrap();
+    let golden: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string("tests/golden/gap/cgap_106.json").unwrap())
+            .unwrap();
     let want = golden["closed_form"]["grid_1_t1"].as_f64().unwrap();
     let exp: serde_json::Value = serde_json::from_str(
         &std::fs::read_to_string("tests/data/peer_decks/expected.json").unwrap(),
@@ -168,33 +190,183 @@ fn peer_deck_cgap_106_matches_closed_form_and_golden() {
     .unwrap();
     assert_eq!(exp["cgap_106"]["disp"]["T1"].as_f64().unwrap(), want);
     let s = &o.results.subcases[0];
-    assert!(rel(disp(s, 1)[0], want) < 1e-12, "{} vs {want}", disp(s, 1)[0]);
+    assert!(
+        rel(disp(s, 1)[0], want) < 1e-12,
+        "{} vs {want}",
+        disp(s, 1)[0]
+    );
     let f = gap(s, 10).axial_force;
     assert!(rel(f, 1e6 * (want - 0.05)) < 1e-9, "gap force {f}");
     let ccx = golden["peers"]["calculix"]["grid_1_t1"].as_f64().unwrap();
-    assert!(rel(ccx, want) > 0.5, "CalculiX golden should document the open-gap answer");
+    assert!(
+        rel(ccx, want) > 0.5,
+        "CalculiX golden should document the open-gap answer"
+    );
+}
+
+// ---------------------------------------------------------------------------------------
+// Hertz line contact (plane strain), 2D contact builder
+
+use gearfe::solvers::contact2d::{evaluate, hertz_problem, solve_hertz, HertzResult, HertzSpec};
+
+/// Steel cylinder R1 = 20 mm on a plane or on R2 = 30 mm, w = 100 N/mm (a = 0.150 / 0.116 mm).
+fn hertz_case(r2: Option<f64>, e_over_a: Option<f64>) -> HertzResult {
+    let mut spec = HertzSpec::new(0.02, r2, 1e5);
+    let a = spec.hertz().a;
+    spec.element_size = e_over_a.map(|f| f * a);
+    solve_hertz(&spec).unwrap()
+}
+
+fn err(fe: f64, reference: f64) -> f64 {
+    fe / reference - 1.0
+}
+
+fn report(tag: &str, r: &HertzResult) {
+    eprintln!(
+        "{tag}: e/a {:.2}, {} eq, {} gaps: a {:+.2} %, p0 {:+.2} %, approach {:.4e} m (Johnson {:.4e}, Weber {:?}, Palmgren {:.4e})",
+        r.element_size / r.hertz.a,
+        r.equations,
+        r.gaps,
+        100.0 * err(r.half_width, r.hertz.a),
+        100.0 * err(r.peak_pressure, r.hertz.p0),
+        r.approach,
+        r.johnson,
+        r.weber,
+        r.palmgren
+    );
 }
 
 #[test]
-#[ignore]
-fn explore_hertz() {
-    use gearfe::solvers::contact2d::*;
-    for (r2, es) in [(None, Some(0.5)), (None, Some(1.0)), (None, Some(1.2)), (None, Some(2.0)), (None, Some(3.0)), (None, Some(4.0)), (None, Some(6.0)), (None, Some(8.0))] {
-        let mut spec = HertzSpec::new(0.02, r2, 1e5);
-        let a = spec.hertz().a;
-        spec.element_size = es.map(|f: f64| f * a);
-        let t = std::time::Instant::now();
-        let r = solve_hertz(&spec).unwrap();
-        println!(
-            "r2 {:?} e/a {:.3} eq {} gaps {} solves {} w {:.1} a {:.4e} vs {:.4e} ({:+.2}%) p0 {:.4e} vs {:.4e} ({:+.2}%) approach {:.4e} johnson {:.4e} weber {:?} palmgren {:.4e} pen {:.2e} {:.2}s",
-            r2, r.element_size / a, r.equations, r.gaps, r.solves, r.load, r.half_width, r.hertz.a,
-            100.0 * (r.half_width / r.hertz.a - 1.0), r.peak_pressure, r.hertz.p0,
-            100.0 * (r.peak_pressure / r.hertz.p0 - 1.0), r.approach, r.johnson, r.weber, r.palmgren,
-            r.penalty_predicted, t.elapsed().as_secs_f64()
+fn hertz_cylinder_on_plane_half_width_peak_pressure_and_approach() {
+    // Hertz line contact (Johnson 1985 eqs. 4.43-4.45; gear-domain.md 2.5): a = sqrt(4 w R /
+    // (pi E*)), p0 = 2 w / (pi a). Mesh e = a/2 along the surface (five gaps per half-width).
+    let r = hertz_case(None, Some(0.5));
+    report("cylinder on plane", &r);
+    assert!((r.load / 1e5 - 1.0).abs() < 1e-4, "load {}", r.load);
+    assert!(err(r.half_width, r.hertz.a).abs() < 0.03);
+    assert!(err(r.peak_pressure, r.hertz.p0).abs() < 0.05);
+    // the pressure follows the Hertz ellipse inside the contact (within 5 % of p0)
+    for p in r.pressure.iter().filter(|p| p[0] < 0.8 * r.hertz.a) {
+        assert!(
+            (p[1] - r.hertz.pressure(p[0])).abs() < 0.05 * r.hertz.p0,
+            "{p:?}"
         );
-        println!("   consistent p0 {:+.2}%  approach vs weber {:+.2}%", 100.0 * (r.peak_pressure_consistent / r.hertz.p0 - 1.0), 100.0 * (r.approach / r.weber.unwrap_or(r.johnson) - 1.0));
-        for p in r.pressure.iter().take(0) {
-            println!("   x/a {:.3} p/p0 {:.4} hertz {:.4}", p[0] / r.hertz.a, p[1] / r.hertz.p0, r.hertz.pressure(p[0]) / r.hertz.p0);
-        }
+    }
+    // Approach of the cylinder centre to the point at depth h = 10 a under the contact:
+    // Johnson's centre approach of the cylinder (reference: its centre) plus Weber's
+    // half-plane flattening to depth h (reference: the point at depth h on the load line).
+    let weber = r.weber.unwrap();
+    assert!(
+        err(r.approach, weber).abs() < 0.01,
+        "{} vs {weber}",
+        r.approach
+    );
+}
+
+#[test]
+fn hertz_two_cylinders_half_width_peak_pressure_and_approach() {
+    // R* = R1 R2 / (R1 + R2); approach of the two centres = sum of Johnson's per-cylinder
+    // centre approaches w (1 - nu^2) / (pi E) (2 ln(4 R_i / a) - 1) (diametral compression,
+    // reference: each cylinder's centre).
+    let r = hertz_case(Some(0.03), Some(0.5));
+    report("two cylinders", &r);
+    assert!(err(r.half_width, r.hertz.a).abs() < 0.03);
+    assert!(err(r.peak_pressure, r.hertz.p0).abs() < 0.05);
+    assert!(
+        err(r.approach, r.johnson).abs() < 0.01,
+        "{} vs {}",
+        r.approach,
+        r.johnson
+    );
+}
+
+#[test]
+fn approach_formulas_differ_by_their_reference_points() {
+    // gear-domain.md 2.5: "the Hertzian deflection is defined only relative to reference
+    // points". Cylinder on plane: Johnson's cylinder term alone (centre to contact) misses the
+    // plane's flattening; Palmgren's empirical roller formula (steel, no stated points) is a
+    // different quantity again.
+    let r = hertz_case(None, Some(1.0));
+    report("reference points", &r);
+    let weber = r.weber.unwrap();
+    assert!(err(r.approach, weber).abs() < 0.01);
+    assert!(
+        err(r.approach, r.johnson) > 0.3,
+        "cylinder term alone is far too small"
+    );
+    let pal = err(r.approach, r.palmgren);
+    assert!(pal < -0.3 && pal > -0.7, "Palmgren {pal}");
+}
+
+#[test]
+fn coy_chao_mesh_size_and_coarsening_thesis_fig_3_9() {
+    // Coy & Chao (1982; thesis eq. 3.13, fig. 3.9): element size e = b (1.2 - 0.2 c/e) with
+    // b = 2a gives the contact deformation within 1 %; coarser meshes lose deformation
+    // (negative error growing with e/b). The pressure needs a finer mesh than that.
+    let cc = hertz_case(None, None);
+    report("Coy & Chao c/e = 1", &cc);
+    assert!((cc.element_size / (2.0 * cc.hertz.a) - 1.0).abs() < 1e-4);
+    let e_cc = err(cc.approach, cc.weber.unwrap());
+    assert!(
+        e_cc.abs() < 0.01,
+        "approach error at the Coy & Chao size {e_cc}"
+    );
+    assert!(err(cc.half_width, cc.hertz.a).abs() < 0.05);
+    let mut last = e_cc;
+    for eb in [3.0, 4.0] {
+        let r = hertz_case(None, Some(2.0 * eb));
+        report(&format!("e/b = {eb}"), &r);
+        let e = err(r.approach, r.weber.unwrap());
+        assert!(
+            e < -0.03 && e < last,
+            "e/b = {eb}: approach error {e} should grow negative"
+        );
+        last = e;
+    }
+    // and the peak pressure error grows under coarsening
+    let fine = hertz_case(None, Some(0.5));
+    let mid = hertz_case(None, Some(1.0));
+    let ep = |r: &HertzResult| err(r.peak_pressure, r.hertz.p0).abs();
+    assert!(ep(&fine) < ep(&mid) && ep(&mid) < ep(&cc));
+}
+
+#[test]
+fn penalty_study_ka_100x_to_1e4x_adjacent_stiffness() {
+    // At a fixed centre-line displacement, the contact compliance (approach / load) changes
+    // with the penalty by the penetration of the gaps: predicted relative change
+    // sum(F_i^2 / KA_i) / (sum(F_i) approach), the force-weighted mean penetration (thesis:
+    // "about 0.1 %" at 1000x; gearfe's KA is 1000 x the grid's diagonal stiffness, which is
+    // far stiffer than the contact, so the change is smaller). Measured against 1e5x.
+    let mut spec = HertzSpec::new(0.02, None, 1e5);
+    spec.element_size = Some(spec.hertz().a);
+    let delta = 2.4e-6;
+    let run = |f: f64| {
+        let s = HertzSpec {
+            ka_factor: f,
+            ..spec
+        };
+        let (p, meta) = hertz_problem(&s, delta);
+        evaluate(&s, &meta, &p.solve().unwrap(), delta)
+    };
+    let reference = run(1e5);
+    let c_ref = reference.approach / reference.load;
+    for f in [100.0, 1000.0, 1e4] {
+        let r = run(f);
+        let measured = (r.approach / r.load) / c_ref - 1.0;
+        let predicted = r.penalty_predicted - reference.penalty_predicted;
+        eprintln!(
+            "KA {f:e} x: compliance change {:+.3e} (predicted {:+.3e}), half-width {:+.3} %",
+            measured,
+            predicted,
+            100.0 * err(r.half_width, r.hertz.a)
+        );
+        assert!(measured > 0.0, "a softer penalty adds compliance");
+        // the force-weighted mean penetration predicts the change to 15 % (measured 1.15x):
+        // the penalty also widens the contact slightly
+        let ratio = measured / predicted;
+        assert!(
+            (0.9..1.3).contains(&ratio),
+            "KA {f}: measured {measured:e} vs predicted {predicted:e}"
+        );
     }
 }

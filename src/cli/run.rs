@@ -305,7 +305,7 @@ fn run_nonlinear(
             (a.min(g.props.ka), b.max(g.props.ka))
         });
         diags.push(Diagnostic::note(
-            "I3101",
+            "I3110",
             format!(
                 "automatic PGAP KA for {} gap(s): {} x the adjacent stiffness along the gap axis, {:.4e} .. {:.4e}",
                 auto.len(),

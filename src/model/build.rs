@@ -1761,7 +1761,9 @@ impl<'a> Ctx<'a> {
                         ),
                     )
                     .with_span_opt(sc.span.or(deck.exec.sol_span))
-                    .with_help("add NLPARM = 1 to the subcase and e.g. `NLPARM,1,10` to the bulk data"),
+                    .with_help(
+                        "add NLPARM = 1 to the subcase and e.g. `NLPARM,1,10` to the bulk data",
+                    ),
                 );
             }
             let output = OutputRequests {

@@ -262,7 +262,10 @@ impl ContactProblem {
         };
         let sol = nonlinear::solve(m, &m.subcases, &Library::for_model(m), &opts)?;
         let (Some(r), Some(sys)) = (sol.results.last(), sol.systems.last()) else {
-            return Err(vec![Diagnostic::error("E3102", "contact model produced no result")]);
+            return Err(vec![Diagnostic::error(
+                "E3110",
+                "contact model produced no result",
+            )]);
         };
         let dofs = &sys.dofs;
         let get = |v: &[f64], k: usize, i: usize, c: u8| {
@@ -293,7 +296,10 @@ impl ContactProblem {
         let cm = self.model();
         let m = &cm.model;
         let mut s = String::new();
-        let _ = writeln!(s, "$ {title}\n$ written by gearfe::solvers::contact2d (plane strain, CGAP contact pairs)");
+        let _ = writeln!(
+            s,
+            "$ {title}\n$ written by gearfe::solvers::contact2d (plane strain, CGAP contact pairs)"
+        );
         let _ = writeln!(s, "SOL 106\nCEND\nTITLE = {title}\nECHO = NONE\nSUBCASE 1\n  SPC = 1\n  LOAD = 2\n  NLPARM = 1\n  DISP = ALL\n  SPCFORCE = ALL\n  FORCE = ALL\nBEGIN BULK");
         let p = self.params();
         let _ = writeln!(
@@ -318,7 +324,10 @@ impl ContactProblem {
                     let _ = writeln!(s, "{},{},{},{}", e.card, e.id, pid, ids.join(","));
                 }
                 ElementKind::Gap {
-                    nodes, prop, x_axis, ..
+                    nodes,
+                    prop,
+                    x_axis,
+                    ..
                 } => {
                     let pid = e.id.0;
                     let x = x_axis.unwrap_or_else(|| Vector3::new(1.0, 0.0, 0.0));
@@ -356,7 +365,12 @@ impl ContactProblem {
                 e.value
             );
         }
-        for l in m.load_sets.get(&SetId(2)).into_iter().flat_map(|l| &l.nodal) {
+        for l in m
+            .load_sets
+            .get(&SetId(2))
+            .into_iter()
+            .flat_map(|l| &l.nodal)
+        {
             let f = (l.fm[0] * l.fm[0] + l.fm[1] * l.fm[1]).sqrt();
             if f > 0.0 {
                 let _ = writeln!(
@@ -529,7 +543,8 @@ pub struct HertzResult {
     pub johnson: f64,
     pub weber: Option<f64>,
     pub palmgren: f64,
-    /// Predicted penalty part of the approach (centre gap force / its KA) relative to it.
+    /// Predicted penalty part of the approach relative to it: the force-weighted mean gap
+    /// penetration sum(F_i^2 / KA_i) / sum(F_i) over the approach.
     pub penalty_predicted: f64,
     pub element_size: f64,
     pub equations: usize,
@@ -575,7 +590,7 @@ impl Lattice {
 }
 
 fn mid(v: &[f64], l: usize) -> f64 {
-    if l % 2 == 0 {
+    if l.is_multiple_of(2) {
         v[l / 2]
     } else {
         0.5 * (v[l / 2] + v[l / 2 + 1])
@@ -886,14 +901,7 @@ pub fn hertz_problem(spec: &HertzSpec, delta: f64) -> (ContactProblem, HertzMeta
     let (bot, plane) = match spec.r2 {
         Some(r2) => (cylinder_body(r2, e, k, c, g, false), false),
         None => (
-            block_body(
-                e,
-                k,
-                c,
-                g,
-                spec.block * spec.r1,
-                spec.depth_h * hz.a,
-            ),
+            block_body(e, k, c, g, spec.block * spec.r1, spec.depth_h * hz.a),
             true,
         ),
     };
@@ -952,7 +960,7 @@ pub fn hertz_problem(spec: &HertzSpec, delta: f64) -> (ContactProblem, HertzMeta
 }
 
 fn dedup(v: &mut Vec<(usize, u8, f64)>) {
-    v.sort_by(|a, b| (a.0, a.1).cmp(&(b.0, b.1)));
+    v.sort_by_key(|a| (a.0, a.1));
     v.dedup_by(|a, b| a.0 == b.0 && a.1 == b.1);
 }
 
@@ -968,12 +976,23 @@ pub struct HertzMeta {
     pub element_size: f64,
 }
 
-/// Evaluate one solved Hertz problem.
-fn evaluate(spec: &HertzSpec, meta: &HertzMeta, sol: &ContactSolution, delta: f64) -> HertzResult {
+/// Evaluate one solved Hertz problem ([`hertz_problem`] at `delta`, then `solve`).
+pub fn evaluate(
+    spec: &HertzSpec,
+    meta: &HertzMeta,
+    sol: &ContactSolution,
+    delta: f64,
+) -> HertzResult {
     let f: Vec<f64> = sol.pairs.iter().map(|g| g.axial_force.max(0.0)).collect();
     // half model: the load-line node carries half of its full-model force
     let load = 2.0 * f.iter().sum::<f64>();
-    let hz = HertzLine::new(load.max(f64::MIN_POSITIVE), spec.r1, spec.r2, spec.e, spec.nu);
+    let hz = HertzLine::new(
+        load.max(f64::MIN_POSITIVE),
+        spec.r1,
+        spec.r2,
+        spec.e,
+        spec.nu,
+    );
     let p = lumped_pressure(&meta.x, &f, 1.0);
     let a = half_width_from_pressure(&meta.x, &p);
     let (approach, depth) = match meta.depth_node {
@@ -992,10 +1011,16 @@ fn evaluate(spec: &HertzSpec, meta: &HertzMeta, sol: &ContactSolution, delta: f6
         ),
         (None, None) => (johnson1, None),
     };
-    let penalty_predicted = match (f.first(), sol.ka.first()) {
-        (Some(f0), Some(ka)) if approach > 0.0 => f0 / ka / approach,
-        _ => 0.0,
-    };
+    // penetration F/KA of the contact nodes, weighted by their forces (corner and mid-side
+    // nodes of the quadratic edges carry different shares and have different KA)
+    let fsum: f64 = f.iter().sum();
+    let pen: f64 = f
+        .iter()
+        .zip(&sol.ka)
+        .map(|(fi, ka)| fi * fi / ka)
+        .sum::<f64>()
+        / fsum.max(f64::MIN_POSITIVE);
+    let penalty_predicted = if approach > 0.0 { pen / approach } else { 0.0 };
     HertzResult {
         load,
         hertz: hz,
@@ -1046,7 +1071,7 @@ pub fn solve_hertz(spec: &HertzSpec) -> Result<HertzResult, Vec<Diagnostic>> {
         let done = (w / spec.load - 1.0).abs() < 1e-4;
         hist.push((delta, w));
         best = Some(r);
-        if done || !(w > 0.0) {
+        if done || w.is_nan() || w <= 0.0 {
             break;
         }
         let pexp = if hist.len() >= 2 {
@@ -1062,7 +1087,7 @@ pub fn solve_hertz(spec: &HertzSpec) -> Result<HertzResult, Vec<Diagnostic>> {
         };
         delta *= (spec.load / w).powf(1.0 / pexp);
     }
-    best.ok_or_else(|| vec![Diagnostic::error("E3102", "Hertz case produced no result")])
+    best.ok_or_else(|| vec![Diagnostic::error("E3110", "Hertz case produced no result")])
 }
 
 // ---------------------------------------------------------------------------------------
@@ -1091,7 +1116,14 @@ pub fn rectangle(xs: &[f64], ys: &[f64]) -> (PlaneMesh, impl Fn(usize, usize) ->
 /// touching along y = 0 at `n_gaps` node pairs around x = w/2; the lower block is clamped at
 /// its bottom, the upper block's top is moved down by `delta` (left edges on rollers).
 /// A benchmark and smoke-test geometry: equations = 4 (2 nx + 1)(2 ny + 1) - 4 nx ny.
-pub fn block_pair_problem(nx: usize, ny: usize, w: f64, h: f64, n_gaps: usize, delta: f64) -> ContactProblem {
+pub fn block_pair_problem(
+    nx: usize,
+    ny: usize,
+    w: f64,
+    h: f64,
+    n_gaps: usize,
+    delta: f64,
+) -> ContactProblem {
     let xs: Vec<f64> = (0..=nx).map(|i| w * i as f64 / nx as f64).collect();
     let ys_lo: Vec<f64> = (0..=ny).map(|i| -h + h * i as f64 / ny as f64).collect();
     let ys_up: Vec<f64> = (0..=ny).map(|i| h * i as f64 / ny as f64).collect();

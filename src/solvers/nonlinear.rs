@@ -333,7 +333,10 @@ fn resolve_gaps(
     let mut diags = Vec::new();
     for (k, &(ei, nodes)) in gaps.iter().enumerate() {
         let e = &model.elements[ei];
-        let ElementKind::Gap { prop, v, x_axis, .. } = &e.kind else {
+        let ElementKind::Gap {
+            prop, v, x_axis, ..
+        } = &e.kind
+        else {
             continue;
         };
         let xa = model.node(nodes[0]).x;
@@ -378,10 +381,10 @@ fn resolve_gaps(
             Some(ka) => (ka, false, 0.0),
             None => {
                 let adj = stiff(0).max(stiff(1));
-                if !(adj > 0.0) {
+                if adj.is_nan() || adj <= 0.0 {
                     diags.push(
                         Diagnostic::error(
-                            "E3104",
+                            "E3111",
                             format!(
                                 "CGAP {}: PGAP KA is blank and neither grid has stiffness along \
                                  the gap axis to estimate it from",
@@ -670,6 +673,7 @@ impl Stepper<'_> {
     }
 }
 
+#[allow(clippy::too_many_arguments)]
 fn failure_diag(
     model: &Model,
     gaps: &[GapInfo],
@@ -699,7 +703,7 @@ fn failure_diag(
                 .filter(|(_, &n)| n >= 1)
                 .map(|(i, &n)| (i, n))
                 .collect();
-            chat.sort_by(|a, b| b.1.cmp(&a.1));
+            chat.sort_by_key(|a| std::cmp::Reverse(a.1));
             let names: Vec<String> = chat
                 .iter()
                 .take(10)
@@ -729,7 +733,7 @@ fn failure_diag(
                 .first()
                 .and_then(|&(i, _)| model.elements[gaps[i].element].span);
             Diagnostic::error(
-                "E3102",
+                "E3110",
                 format!(
                     "SOL 106 subcase {} did not converge at load factor {:.4} within MAXITER = {} \
                      iterations after {} bisection(s) (relative residual {:.3e}); {what}",
@@ -803,8 +807,8 @@ pub fn solve(
             continue;
         };
         let dofs = &sy.dofs;
-        let p_g = crate::assembly::loads::load_vector(model, dofs, lib, sc.load)
-            .map_err(|d| vec![d])?;
+        let p_g =
+            crate::assembly::loads::load_vector(model, dofs, lib, sc.load).map_err(|d| vec![d])?;
         let us0 = assembly::assemble::fixed_part(dofs, &u_g);
         let us1 = dofs.enforced_g();
         let klin = |e: &crate::model::Element| {
@@ -1042,7 +1046,13 @@ mod tests {
     fn cgap_106_closed_form() {
         // u1 = U0 + (F - k U0) / (k + KA) (the peer deck's header)
         let m = spring_gap(1000.0, 0.05, Some(1e6), 100.0);
-        let sol = solve(&m, &m.subcases, &Library::for_model(&m), &Options::default()).unwrap();
+        let sol = solve(
+            &m,
+            &m.subcases,
+            &Library::for_model(&m),
+            &Options::default(),
+        )
+        .unwrap();
         let r = &sol.results[0];
         let want = 0.05 + (100.0 - 1000.0 * 0.05) / (1000.0 + 1e6);
         assert!((r.u_g[0] - want).abs() < 1e-12, "{} vs {want}", r.u_g[0]);
@@ -1057,7 +1067,13 @@ mod tests {
     #[test]
     fn automatic_ka_is_1000_times_the_adjacent_stiffness() {
         let m = spring_gap(1000.0, 0.05, None, 100.0);
-        let sol = solve(&m, &m.subcases, &Library::for_model(&m), &Options::default()).unwrap();
+        let sol = solve(
+            &m,
+            &m.subcases,
+            &Library::for_model(&m),
+            &Options::default(),
+        )
+        .unwrap();
         assert!(sol.gaps[0].ka_auto);
         assert!((sol.gaps[0].props.ka - 1e6).abs() < 1e-6);
     }

@@ -3,7 +3,9 @@
 //! integrator and with Newmark, target < 20 s on 2 cores; for comparison the same sweep with the
 //! direct periodic solver (the default), one periodic run and the modal analysis.
 //!
-//! Run: `cargo bench --bench dte` (release profile; numbers in docs/DTE.md 7).
+//! Run: `cargo bench --bench dte` (release profile; numbers in docs/DTE.md 7). On a shared
+//! machine compare with the process CPU time from `cargo run --release --example dte_report --
+//! --timing`.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use gearfe::gear::dynamic::{

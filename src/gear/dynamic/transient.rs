@@ -116,6 +116,24 @@ impl Drive<'_> {
 
 struct Rhs<'a, 'b> {
     d: &'b Drive<'a>,
+    /// Nonzeros of the structural stiffness and damping (see [`structural_nonzeros`]).
+    nz: &'b [(usize, usize, f64, f64)],
+}
+
+/// Nonzeros `(i, j, k_ij, c_ij)` of the structural stiffness and damping, row by row: about
+/// 30 of the 144 entries, so the explicit right-hand side (called 6 times per Dormand-Prince
+/// step) costs a fifth of the dense products.
+fn structural_nonzeros(m: &Model) -> Vec<(usize, usize, f64, f64)> {
+    let mut v = Vec::new();
+    for i in 0..NDOF {
+        for j in 0..NDOF {
+            let (k, c) = (m.k_struct[(i, j)], m.c_struct[(i, j)]);
+            if k != 0.0 || c != 0.0 {
+                v.push((i, j, k, c));
+            }
+        }
+    }
+    v
 }
 
 impl OdeSystem for Rhs<'_, '_> {
@@ -124,16 +142,26 @@ impl OdeSystem for Rhs<'_, '_> {
     }
     fn rhs(&mut self, t: f64, x: &[f64], dx: &mut [f64]) {
         let m = self.d.model;
-        let q = Vec12::from_column_slice(&x[..NDOF]);
-        let v = Vec12::from_column_slice(&x[NDOF..]);
-        let (f, _, _) = self.d.mesh_force(t, m.g.dot(&q), m.g.dot(&v));
-        let (t1, t2) = self.d.torques(t);
-        let mut rhs = -(m.k_struct * q) - m.c_struct * v - m.g * f;
-        rhs[TH4] += t1;
-        rhs[TH6] -= t2;
-        dx[..NDOF].copy_from_slice(&v.as_slice()[..NDOF]);
+        let (q, v) = x.split_at(NDOF);
+        let (mut gq, mut gv) = (0.0, 0.0);
         for i in 0..NDOF {
-            dx[NDOF + i] = rhs[i] / m.mass[i];
+            gq += m.g[i] * q[i];
+            gv += m.g[i] * v[i];
+        }
+        let (f, _, _) = self.d.mesh_force(t, gq, gv);
+        let (t1, t2) = self.d.torques(t);
+        let mut r = [0.0f64; NDOF];
+        for &(i, j, k, c) in self.nz {
+            r[i] -= k * q[j] + c * v[j];
+        }
+        for (ri, gi) in r.iter_mut().zip(m.g.iter()) {
+            *ri -= gi * f;
+        }
+        r[TH4] += t1;
+        r[TH6] -= t2;
+        dx[..NDOF].copy_from_slice(v);
+        for i in 0..NDOF {
+            dx[NDOF + i] = r[i] / m.mass[i];
         }
     }
 }
@@ -300,6 +328,7 @@ pub fn integrate(
         }
         Integrator::Dopri5 { .. } => (None, 1),
     };
+    let nz = structural_nonzeros(m);
     let mut a = acceleration(d, t, &q, &v);
     while periods < max_periods {
         let mut rec: [Vec<f64>; 5] = Default::default();
@@ -314,7 +343,7 @@ pub fn integrate(
             rec[4].push(d.pinion_angle(t));
             let t_end = (periods * n + j + 1) as f64 * dt;
             if let Some(s) = dp.as_mut() {
-                let mut sys = Rhs { d };
+                let mut sys = Rhs { d, nz: &nz };
                 s.advance(&mut sys, &mut t, &mut x, t_end)?;
                 q = Vec12::from_column_slice(&x[..NDOF]);
                 v = Vec12::from_column_slice(&x[NDOF..]);
@@ -417,11 +446,12 @@ pub fn trace(
                 atol[NDOF + i] = rtol * b;
             }
             let mut s = Dopri5::new(2 * NDOF, rtol, atol, dt / 4.0, dt);
+            let nz = structural_nonzeros(m);
             let mut x = vec![0.0; 2 * NDOF];
             x[..NDOF].copy_from_slice(q.as_slice());
             x[NDOF..].copy_from_slice(v.as_slice());
             for k in 1..=steps {
-                let mut sys = Rhs { d };
+                let mut sys = Rhs { d, nz: &nz };
                 s.advance(&mut sys, &mut t, &mut x, k as f64 * dt)?;
                 q = Vec12::from_column_slice(&x[..NDOF]);
                 v = Vec12::from_column_slice(&x[NDOF..]);

@@ -250,6 +250,18 @@ pub fn run(args: &ComplianceArgs) -> Result<Outcome, CliError> {
             100.0 * (ps.fe_pair_stiffness / ps.iso_c_prime_th - 1.0),
             100.0 * ps.fe_contact_m2_per_n / ps.fe_body_m2_per_n
         );
+        let _ = writeln!(
+            text,
+            "  contact at {:.1} N/mm per tooth [um]: roll [deg] | a [mm] | h_AB [mm] | FE 2D | Weber | Johnson | Palmgren | local/body",
+            run.contact.line_load_n_per_m * 1e-3
+        );
+        for row in contact_rows(&rig, run) {
+            let _ = writeln!(
+                text,
+                "    {:6.2} | {:.4} | {:.3} | {:.4} | {:.4} | {:.4} | {:.4} | {:.1} %",
+                row[0], row[1], row[2], row[3], row[4], row[5], row[6], row[7]
+            );
+        }
         summary.insert(
             run.wheel.as_str().into(),
             serde_json::json!({"pitch": ps, "body_stats": st, "contact_stats": cs,
@@ -544,4 +556,63 @@ fn contact_plot(rig: &Rig, run: &WheelRun, path: &Path) -> Result<(), CliError> 
     .with(Series::line("Palmgren (empirical, half)", x, pa));
     crate::plot::write_svg(&Figure::single(p), path)?;
     Ok(())
+}
+
+/// Per contact position: roll [deg], a [mm], h [mm], approach FE, Weber, Johnson, Palmgren
+/// [um] at the design load, local/body [%] (body: uniform line load at the nearest profile
+/// point).
+pub fn contact_rows(rig: &Rig, run: &WheelRun) -> Vec<[f64; 8]> {
+    let g = &rig.geometry;
+    let c = &run.contact;
+    let m = match run.wheel {
+        Wheel::Pinion => &rig.pinion_material,
+        Wheel::Gear => &rig.gear_material,
+    };
+    let other = match run.wheel {
+        Wheel::Pinion => Wheel::Gear,
+        Wheel::Gear => Wheel::Pinion,
+    };
+    let w = c.line_load_n_per_m;
+    let nf = run.body.deck.n_face;
+    c.radii_m
+        .iter()
+        .enumerate()
+        .map(|(k, &r)| {
+            let s = g.s_at_radius(run.wheel, r);
+            let hz = HertzCtx {
+                rho_self_m: g.curvature_radius_at(run.wheel, s),
+                rho_mate_m: g.curvature_radius_at(other, s),
+                e_star_pa: crate::gear::compliance::e_star(
+                    &rig.pinion_material,
+                    &rig.gear_material,
+                ),
+            };
+            let refs = fe::hertz_refs(
+                m,
+                w,
+                c.half_width_m[k],
+                hz.rho_self_m,
+                c.h_centre_m[k],
+                g.face_width_m,
+            );
+            let a = (0..run.body.deck.n_profile)
+                .min_by(|&x, &y| {
+                    (run.body.deck.points[x * nf].radius_m - r)
+                        .abs()
+                        .total_cmp(&(run.body.deck.points[y * nf].radius_m - r).abs())
+                })
+                .unwrap_or(0);
+            let q = run.body.line_load_compliance(a);
+            [
+                c.roll_angle_deg[k],
+                c.half_width_m[k] * 1e3,
+                c.h_centre_m[k] * 1e3,
+                c.compliance_m2_per_n[k] * w * 1e6,
+                refs.weber * w * 1e6,
+                refs.johnson * w * 1e6,
+                refs.palmgren * w * 1e6,
+                100.0 * c.compliance_m2_per_n[k] / q,
+            ]
+        })
+        .collect()
 }

@@ -485,10 +485,11 @@ impl Section {
             upper = ids;
         }
         if spec.rim_extra_pitches > 0.0 {
-            // Side blocks of plain rim out to +-(1 + 2 extra) pi/z, coarse-column size.
+            // Side blocks of plain rim out to +-(1 + 2 extra) pi/z.
             let ext = spec.rim_extra_pitches * 2.0 * half_pitch;
-            let wcol = 2.0 * half_pitch / (coarse_cols.len() - 1) as f64;
-            let ns = ((ext / wcol).round() as usize).max(1);
+            // Four columns per pitch at any refinement: far from the load, only the rows
+            // (shared with the central rim) refine.
+            let ns = ((4.0 * spec.rim_extra_pitches).round() as usize).max(1);
             sec.cut.clear();
             for side in [-1.0, 1.0] {
                 // Columns with theta increasing; the edge column is the first (right side) or

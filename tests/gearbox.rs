@@ -282,3 +282,64 @@ fn committed_peer_deck_is_current() {
         "decks/gearbox/gearbox-celas.bdf is stale"
     );
 }
+
+#[test]
+fn support_stiffness_in_12dof_gives_appendix_i_mode() {
+    // Appendix I (steel, no collars): the mode the tooth-mesh TE excites, gears moving along
+    // the line of action, at 287.18 Hz. k_b from the mesh-load pattern through casing and
+    // mounts with the FE shaft spring must land within 5 % of it.
+    let cfg = default_cfg();
+    let sup = study::support(&cfg).unwrap();
+    let path = Path::new("decks/dte/thesis-steel.toml");
+    let text = std::fs::read_to_string(path).unwrap();
+    let v = study::dte_variants(&cfg, &sup, path, &text).unwrap();
+    let f = v[0].check.te_mode_hz.unwrap();
+    assert!(
+        (f / study::APPENDIX_I_LATERAL_HZ - 1.0).abs() < 0.05,
+        "{f} Hz vs 287.18"
+    );
+    // the file written is a valid gearfe-dte/1 set with the FE k_b
+    let p = gearfe::gear::dynamic::params::DynParams::parse(path, &v[0].check.toml).unwrap();
+    assert_eq!(
+        p.bearing_support_n_per_m,
+        format!("{:.4e}", sup.through_mounts.mean_mesh_load_n_per_m)
+            .parse::<f64>()
+            .unwrap()
+    );
+}
+
+#[test]
+fn parametric_directions() {
+    // Thicker plates stiffen the plate mode, stiffer pads raise the mount modes, an unwelded
+    // patch (held by the bosses only) lowers the bearing-plate mode.
+    let cfg = default_cfg();
+    let (base, _) = study::modal(&cfg, DeckOptions::default()).unwrap();
+    let mut thick = cfg.clone();
+    thick.casing.bearing_plate_thickness_m *= 1.2;
+    thick.casing.side_plate_thickness_m *= 1.2;
+    thick.casing.base_plate_thickness_m *= 1.2;
+    thick.casing.top_plate_thickness_m *= 1.2;
+    let (t, _) = study::modal(&thick, DeckOptions::default()).unwrap();
+    let plate = |r: &study::ModalRun| r.first(ModeClass::CasingPlate).unwrap();
+    assert!(
+        plate(&t) > 1.08 * plate(&base),
+        "{} {}",
+        plate(&t),
+        plate(&base)
+    );
+    let mut stiff = cfg.clone();
+    stiff.mounts.compression_n_per_m *= 2.0;
+    let (s, _) = study::modal(&stiff, DeckOptions::default()).unwrap();
+    // rigid-body modes on the pads scale with sqrt(K): x2 -> about x1.41
+    let r = s.modes[0].freq_hz / base.modes[0].freq_hz;
+    assert!(r > 1.3 && r < 1.45, "{r}");
+    let mut loose = cfg.clone();
+    loose.patch.weld = "none".into();
+    let (l, _) = study::modal(&loose, DeckOptions::default()).unwrap();
+    assert!(
+        plate(&l) < 0.97 * plate(&base),
+        "{} {}",
+        plate(&l),
+        plate(&base)
+    );
+}

@@ -282,7 +282,6 @@ pub fn run(args: &GearboxArgs) -> Result<Outcome, CliError> {
     }
     // Bearing-support stiffness and the 12-DOF model.
     let sup = study::support(&cfg).map_err(e)?;
-    let kb = sup.through_mounts.mean_direct_n_per_m;
     let (base_path, base_text) = match &args.dte {
         Some(p) => (
             p.clone(),
@@ -294,30 +293,15 @@ pub fn run(args: &GearboxArgs) -> Result<Outcome, CliError> {
             THESIS_STEEL.to_string(),
         ),
     };
-    let ksh = study::shaft_bending_two_sided(&cfg);
-    let with_fitted = study::dte_check(
-        &base_path,
-        &base_text,
-        kb,
-        None,
-        "unit load at each bearing grid, through casing and mounts",
-    )
-    .map_err(e)?;
-    let with_fe = study::dte_check(
-        &base_path,
-        &base_text,
-        kb,
-        Some(ksh),
-        "unit load at each bearing grid, through casing and mounts",
-    )
-    .map_err(e)?;
-    write(&args.out.join("dte-support.toml"), &with_fe.toml)?;
+    let variants = study::dte_variants(&cfg, &sup, &base_path, &base_text).map_err(e)?;
+    if let Some(v) = variants.first() {
+        write(&args.out.join("dte-support.toml"), &v.check.toml)?;
+    }
     let json = serde_json::json!({
         "format": "gearfe-gearbox-support/1",
         "units": {"stiffness": "N/m", "compliance": "m/N", "freq": "Hz"},
         "support": sup,
-        "dte_fe_kb_fitted_ksh": with_fitted,
-        "dte_fe_kb_fe_ksh": with_fe,
+        "dte": variants,
         "appendix_i_in_phase_lateral_hz": study::APPENDIX_I_LATERAL_HZ,
     });
     write(
@@ -325,15 +309,23 @@ pub fn run(args: &GearboxArgs) -> Result<Outcome, CliError> {
         &serde_json::to_string_pretty(&json).map_err(e)?,
     )?;
     println!(
-        "bearing support stiffness along the line of action (unit load at one bearing): {:.4e} N/m through casing and mounts, {:.4e} N/m with rigid mounts; mesh-load pattern: {:.4e} N/m",
-        kb, sup.rigid_mounts.mean_direct_n_per_m, sup.through_mounts.mean_mesh_load_n_per_m
+        "bearing support stiffness along the line of action [N/m]: mesh-load pattern {:.4e}; one bearing through the mounts {:.4e}; one bearing, pads fixed {:.4e}",
+        sup.through_mounts.mean_mesh_load_n_per_m,
+        sup.through_mounts.mean_direct_n_per_m,
+        sup.rigid_mounts.mean_direct_n_per_m
     );
-    for (label, d) in [("fitted ksh", &with_fitted), ("FE ksh", &with_fe)] {
+    println!("12-DOF model with these k_b (appendix I in-phase lateral: 287.18 Hz):");
+    for v in &variants {
+        let d = &v.check;
         println!(
-            "12-DOF with FE kb, {label} ({:.3e} N/m): in-phase lateral {} Hz, TE mode {} Hz (appendix I: 287.18 Hz)",
+            "  k_b {:.3e}, k_sh {:.3e} ({}): in-phase lateral {} Hz, TE mode {} Hz  [{}]",
+            d.bearing_support_n_per_m,
             d.shaft_bending_n_per_m,
-            d.in_phase_lateral_hz.map_or("-".into(), |f| format!("{f:.1}")),
-            d.te_mode_hz.map_or("-".into(), |f| format!("{f:.1}"))
+            v.shaft_spring,
+            d.in_phase_lateral_hz
+                .map_or("-".into(), |f| format!("{f:.1}")),
+            d.te_mode_hz.map_or("-".into(), |f| format!("{f:.1}")),
+            v.support_case
         );
     }
     if args.study {

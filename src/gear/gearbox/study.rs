@@ -222,3 +222,51 @@ pub fn parametric(cfg: &GearboxConfig) -> Result<Vec<StudyRow>, AnalysisError> {
     }
     Ok(rows)
 }
+
+/// One support-stiffness variant put into the 12-DOF model.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct DteVariant {
+    pub support_case: &'static str,
+    pub shaft_spring: &'static str,
+    pub check: DteCheck,
+}
+
+/// The support cases (mesh-load pattern, one bearing through the mounts, one bearing with the
+/// pads fixed), each with the FE shaft spring and with the base file's; the first is the one
+/// written to the parameter file.
+pub fn dte_variants(
+    cfg: &GearboxConfig,
+    sup: &SupportRun,
+    base_path: &Path,
+    base_text: &str,
+) -> Result<Vec<DteVariant>, AnalysisError> {
+    let ksh = shaft_bending_two_sided(cfg);
+    let cases: [(&'static str, f64); 3] = [
+        (
+            "mesh-load pattern (pinion bearings +n, gear bearings -n), through casing and mounts",
+            sup.through_mounts.mean_mesh_load_n_per_m,
+        ),
+        (
+            "unit load at one bearing, through casing and mounts",
+            sup.through_mounts.mean_direct_n_per_m,
+        ),
+        (
+            "unit load at one bearing, mount pads fixed",
+            sup.rigid_mounts.mean_direct_n_per_m,
+        ),
+    ];
+    let mut out = Vec::new();
+    for (case, kb) in cases {
+        for (label, k) in [
+            ("FE shaft 3EIL/(a^2 b^2)/2", Some(ksh)),
+            ("base file", None),
+        ] {
+            out.push(DteVariant {
+                support_case: case,
+                shaft_spring: label,
+                check: dte_check(base_path, base_text, kb, k, case)?,
+            });
+        }
+    }
+    Ok(out)
+}

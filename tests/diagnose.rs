@@ -1,0 +1,259 @@
+//! `gearfe compare` / `gearfe diagnose`: hidden-effect cases made by the engine's own model,
+//! the te-cases records of a different simulator (answers in tests/data/te-cases/README.md),
+//! the diagnosis/1 JSON fields and the report.
+
+use gearfe::compare::diagnose::{diagnose, Diagnosis, Options};
+use gearfe::compare::synth::{generate, model_for, HIDDEN};
+use gearfe::compare::{Case, Setup};
+use gearfe::gear::{Effect, EffectKind, Rig};
+use std::path::{Path, PathBuf};
+
+fn root() -> &'static Path {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+}
+fn rig(name: &str) -> Rig {
+    Rig::load(&root().join("decks/rigs").join(name)).unwrap_or_else(|e| panic!("{e}"))
+}
+fn data(name: &str) -> PathBuf {
+    root().join("tests/data/te-cases").join(name)
+}
+fn opts() -> Options {
+    Options {
+        uncertain: vec!["mesh_stiffness_scale".into()],
+        only: None,
+    }
+}
+
+fn same_class(a: &str, b: &str, one_to_one: bool) -> bool {
+    let ecc = |x: &str| x.starts_with("eccentricity_");
+    a == b || (one_to_one && ecc(a) && ecc(b))
+}
+
+fn main_param(d: &Diagnosis, name: &str) -> Option<f64> {
+    let c = &d.candidates[d.best?];
+    c.params.get(name).and_then(|v| v.as_f64())
+}
+
+/// Run `count` seeded hidden-effect cases on `rig_name`; returns (correct first, strict
+/// correct, parameter within 20 %, error fell >= 50 % after --with, cases) and prints a table.
+fn hidden_effect_run(rig_name: &str, seeds: std::ops::Range<u64>) -> (usize, usize, usize, usize, usize) {
+    let r = rig(rig_name);
+    let steel = rig_name.contains("steel");
+    let npm = 16;
+    let model = model_for(&r, npm).unwrap();
+    let loads = [30.0, 50.0, 70.0];
+    let (mut first, mut strict, mut param_ok, mut fell, mut n) = (0, 0, 0, 0, 0);
+    for seed in seeds {
+        // Static steel records cannot show a torque fluctuation (see synth::HIDDEN).
+        let kinds: Vec<EffectKind> = HIDDEN
+            .iter()
+            .copied()
+            .filter(|k| !(steel && *k == EffectKind::TorqueFluctuation))
+            .collect();
+        let kind = kinds[(seed as usize) % kinds.len()];
+        let syn = generate(&r, &model, Some(kind), seed, &loads, 0.8).unwrap();
+        let s = Setup::new(r.clone(), &[], None, npm).unwrap();
+        let cases: Vec<Case> = syn
+            .records
+            .iter()
+            .enumerate()
+            .map(|(i, rec)| s.prepare(rec, format!("case{seed}-{i}"), vec![]).unwrap())
+            .collect();
+        let d = diagnose(&s, &cases, &opts(), &|_, _, _| {}).unwrap();
+        let best = d.best_name();
+        let ok = same_class(best, kind.name(), r.geometry.pinion.teeth == r.geometry.gear.teeth);
+        n += 1;
+        if ok {
+            first += 1;
+        }
+        if best == kind.name() {
+            strict += 1;
+        }
+        let (pname, truth) = syn.main.unwrap();
+        let got = main_param(&d, pname);
+        let rel = got.map(|g| (g.abs() - truth.abs()).abs() / truth.abs());
+        if ok && rel.is_some_and(|e| e <= 0.2) {
+            param_ok += 1;
+        }
+        // --with the fitted effect: the new baseline's error.
+        let mut after = f64::NAN;
+        if let Some(i) = d.best {
+            if let Some(e) = &d.candidates[i].effect {
+                let s2 = Setup::new(r.clone(), std::slice::from_ref(e), None, npm).unwrap();
+                let cases2: Vec<Case> = syn
+                    .records
+                    .iter()
+                    .enumerate()
+                    .map(|(i, rec)| s2.prepare(rec, format!("case{seed}-{i}"), vec![]).unwrap())
+                    .collect();
+                let d2 = diagnose(
+                    &s2,
+                    &cases2,
+                    &Options {
+                        uncertain: vec!["mesh_stiffness_scale".into()],
+                        only: Some(vec![]),
+                    },
+                    &|_, _, _| {},
+                )
+                .unwrap();
+                after = d2.baseline_rms_arcsec;
+                if after <= 0.5 * d.baseline_rms_arcsec {
+                    fell += 1;
+                }
+            }
+        }
+        eprintln!(
+            "seed {seed:>3} {:<20} -> {:<20} {} {pname} true {truth:.3e} fit {} (err {}) rms {:.3} -> {:.3} (second {} {:.3})",
+            kind.name(),
+            best,
+            if ok { "ok " } else { "BAD" },
+            got.map_or("-".into(), |g| format!("{g:.3e}")),
+            rel.map_or("-".into(), |e| format!("{:.1}%", 100.0 * e)),
+            d.baseline_rms_arcsec,
+            after,
+            d.candidates.get(1).map_or("-", |c| c.kind.name()),
+            d.candidates.get(1).map_or(0.0, |c| c.reduction),
+        );
+    }
+    (first, strict, param_ok, fell, n)
+}
+
+/// Hidden-effect acceptance (issue 8): >= 90 % named first, parameter within 20 %, error falls
+/// >= 50 % after --with. 60 seeded cases: 30 steel, 30 nylon (te-cases rigs, 3 loads each).
+#[test]
+fn hidden_effect_cases_are_diagnosed() {
+    let (f1, s1, p1, e1, n1) = hidden_effect_run("te-cases-steel.toml", 0..30);
+    let (f2, s2, p2, e2, n2) = hidden_effect_run("te-cases-nylon.toml", 100..130);
+    let (f, s, p, e, n) = (f1 + f2, s1 + s2, p1 + p2, e1 + e2, n1 + n2);
+    eprintln!(
+        "hidden effects: {f}/{n} named first ({s} strictly, eccentricity pinion/gear being one \
+         class at 1:1), parameter within 20 %: {p}/{n}, error fell >= 50 % after --with: {e}/{n}"
+    );
+    assert!(n >= 50);
+    assert!(f as f64 >= 0.9 * n as f64, "named first {f}/{n}");
+    assert!(p as f64 >= 0.9 * n as f64, "parameter {p}/{n}");
+    assert!(e as f64 >= 0.9 * n as f64, "error fell {e}/{n}");
+}
+
+/// No hidden effect: `best` must be `none` in >= 90 % of the cases.
+#[test]
+fn no_effect_cases_give_none() {
+    let mut none = 0;
+    let mut n = 0;
+    for (rig_name, seeds) in [("te-cases-steel.toml", 200..215u64), ("te-cases-nylon.toml", 300..315)] {
+        let r = rig(rig_name);
+        let npm = 16;
+        let model = model_for(&r, npm).unwrap();
+        for seed in seeds {
+            let syn = generate(&r, &model, None, seed, &[30.0, 50.0, 70.0], 0.8).unwrap();
+            let s = Setup::new(r.clone(), &[], None, npm).unwrap();
+            let cases: Vec<Case> = syn
+                .records
+                .iter()
+                .enumerate()
+                .map(|(i, rec)| s.prepare(rec, format!("none{seed}-{i}"), vec![]).unwrap())
+                .collect();
+            let d = diagnose(&s, &cases, &opts(), &|_, _, _| {}).unwrap();
+            n += 1;
+            if d.best.is_none() {
+                none += 1;
+            }
+            eprintln!(
+                "seed {seed}: best {} (top {} {:.3}), baseline {:.3}",
+                d.best_name(),
+                d.candidates[0].kind.name(),
+                d.candidates[0].reduction,
+                d.baseline_rms_arcsec
+            );
+        }
+    }
+    eprintln!("no-effect cases: {none}/{n} give none");
+    assert!(none as f64 >= 0.9 * n as f64, "{none}/{n}");
+}
+
+fn te_case(file: &str, rig_name: &str, dynamic: Option<&str>) -> (Setup, Vec<Case>, Diagnosis) {
+    let r = rig(rig_name);
+    let dynp = dynamic.map(|d| {
+        gearfe::gear::dynamic::params::DynParams::read(&root().join("decks/dte").join(d))
+            .unwrap_or_else(|e| panic!("{e}"))
+    });
+    let s = Setup::new(r, &[], dynp, 32).unwrap();
+    let cases = vec![s.load_case(&data(file)).unwrap()];
+    let d = diagnose(&s, &cases, &opts(), &|_, _, _| {}).unwrap();
+    eprintln!(
+        "{file} (dynamic {dynamic:?}): calibrated {:.4}, baseline {:.3} arcsec, best {} ({:.2} s)",
+        d.calibrated.mesh_stiffness_scale,
+        d.baseline_rms_arcsec,
+        d.best_name(),
+        d.seconds
+    );
+    eprint!(
+        "{}",
+        gearfe::compare::report::bands_markdown(&gearfe::compare::report::band_table(
+            &s,
+            &cases,
+            &d.baseline_predictions
+        ))
+    );
+    for c in &d.candidates {
+        eprintln!(
+            "  {:<20} {:.3} {:.3} {:?} | {}",
+            c.kind.name(),
+            c.reduction,
+            c.rms_residual_arcsec,
+            c.params
+                .iter()
+                .filter(|(k, _)| k.as_str() != "values_m")
+                .collect::<Vec<_>>(),
+            c.evidence
+        );
+    }
+    (s, cases, d)
+}
+
+/// te-cases (independent simulator, answers in tests/data/te-cases/README.md), 4 Hz records
+/// with the te-cases dynamic parameter sets.
+#[test]
+fn te_cases_v1_to_v4() {
+    let st = Some("te-cases-steel.toml");
+    let ny = Some("te-cases-nylon.toml");
+    let (_, _, d1) = te_case("v1-steel-4hz-40nm.csv", "te-cases-steel.toml", st);
+    let (_, _, d3) = te_case("v3-steel-4hz-40nm.csv", "te-cases-steel.toml", st);
+    let (_, _, d4) = te_case("v4-nylon-4hz-40nm.csv", "te-cases-nylon.toml", ny);
+    let (_, _, d2) = te_case("v2-steel-4hz-40nm.csv", "te-cases-steel.toml", st);
+    let (_, _, s3) = te_case("v3-steel-4hz-40nm.csv", "te-cases-steel.toml", None);
+    let _ = s3;
+    assert_eq!(d1.best_name(), "none");
+    assert_eq!(d3.best_name(), "tooth_damage");
+    assert!(d4.best_name().starts_with("eccentricity_"));
+    assert_eq!(d2.best_name(), "torque_fluctuation");
+    let _ = Effect::parse_with("modulus=youngs_modulus_pa=2e11");
+    let _ = EffectKind::Modulus;
+}
+
+#[test]
+#[ignore]
+fn debug_nylon_calibration() {
+    let r = rig("te-cases-nylon.toml");
+    let model = model_for(&r, 16).unwrap();
+    let syn = generate(&r, &model, None, 300, &[30.0, 50.0, 70.0], 0.8).unwrap();
+    let s = Setup::new(r.clone(), &[], None, 16).unwrap();
+    let cases: Vec<Case> = syn
+        .records
+        .iter()
+        .enumerate()
+        .map(|(i, rec)| s.prepare(rec, format!("n{i}"), vec![]).unwrap())
+        .collect();
+    let cal = gearfe::compare::diagnose::calibrate(&s, &cases, &[], &["mesh_stiffness_scale".into()]).unwrap();
+    eprintln!("factor {} calibrated {}", syn.stiffness_factor, cal.mesh_stiffness_scale);
+    for f in [syn.stiffness_factor, cal.mesh_stiffness_scale, 1.0] {
+        let c = gearfe::compare::Calibration { mesh_stiffness_scale: f, mesh_damping_ratio: None };
+        for case in &cases {
+            let p = s.predict(case, &[], &c).unwrap();
+            let res = gearfe::compare::residual(case, &p);
+            eprintln!("scale {f:.4} {}: plain {:.3} metric {:.3} meas rms {:.3} model rms {:.3}", case.name,
+                gearfe::compare::plain_ms(&res).sqrt(), s.error_ms(&res).sqrt(),
+                gearfe::compare::plain_ms(&case.te).sqrt(), gearfe::compare::plain_ms(&p).sqrt());
+        }
+    }
+}

@@ -69,9 +69,7 @@ pub(crate) fn setup(
     let npm = match npm {
         Some(n) => n,
         None => {
-            let first = records
-                .first()
-                .ok_or_else(|| err("no records given"))?;
+            let first = records.first().ok_or_else(|| err("no records given"))?;
             let (rec, _) = crate::formats::te_record::TeRecord::read(first).map_err(err)?;
             Setup::grid_for(&rec)
         }
@@ -105,7 +103,11 @@ fn side(s: &Setup, cases: &[Case], uncertain: &[String]) -> Result<Side, CliErro
         .map(|c| s.predict(c, &[], &cal))
         .collect::<Result<_, _>>()
         .map_err(err)?;
-    let res: Vec<Vec<f64>> = cases.iter().zip(&models).map(|(c, m)| residual(c, m)).collect();
+    let res: Vec<Vec<f64>> = cases
+        .iter()
+        .zip(&models)
+        .map(|(c, m)| residual(c, m))
+        .collect();
     let rms = res.iter().map(|r| s.error_ms(r).sqrt()).collect();
     let total = s.error_rms(&res);
     let bands = report::band_table(s, cases, &models);
@@ -211,15 +213,19 @@ pub fn run(a: &CompareArgs) -> Result<Outcome, CliError> {
                 .unwrap_or_default()
         );
     }
-    println!("all records: RMS error {:.3} arcsec{}", before.total, match &after {
-        Some(x) => format!(
-            " -> {:.3} arcsec with {} ({:+.1} %)",
-            x.total,
-            withs.join(" "),
-            100.0 * (x.total / before.total.max(1e-300) - 1.0)
-        ),
-        None => String::new(),
-    });
+    println!(
+        "all records: RMS error {:.3} arcsec{}",
+        before.total,
+        match &after {
+            Some(x) => format!(
+                " -> {:.3} arcsec with {} ({:+.1} %)",
+                x.total,
+                withs.join(" "),
+                100.0 * (x.total / before.total.max(1e-300) - 1.0)
+            ),
+            None => String::new(),
+        }
+    );
     let final_side = after.as_ref().unwrap_or(&before);
     let _ = writeln!(
         md,
@@ -240,7 +246,10 @@ pub fn run(a: &CompareArgs) -> Result<Outcome, CliError> {
         let _ = writeln!(md, "\n### Bands of the model without the effects\n");
         md.push_str(&report::bands_markdown(&before.bands));
     }
-    println!("\n{:<20} {:>10} {:>10} {:>10} {:>10}", "band", "measured", "model", "residual", "tolerance");
+    println!(
+        "\n{:<20} {:>10} {:>10} {:>10} {:>10}",
+        "band", "measured", "model", "residual", "tolerance"
+    );
     for b in &final_side.bands {
         println!(
             "{:<20} {:>10.3} {:>10.3} {:>10.3} {:>10.3} {}",
@@ -281,9 +290,7 @@ pub fn run(a: &CompareArgs) -> Result<Outcome, CliError> {
     });
     crate::fsio::write_file(
         &a.out.join("compare.json"),
-        serde_json::to_string_pretty(&json)
-            .map_err(err)?
-            .as_bytes(),
+        serde_json::to_string_pretty(&json).map_err(err)?.as_bytes(),
     )?;
     println!("outputs in {}", a.out.display());
     if final_side.bands.iter().any(|b| b.fails) {

@@ -82,12 +82,20 @@ pub fn run(a: &DiagnoseArgs) -> Result<Outcome, CliError> {
     )?;
     let top_preds: Vec<Vec<f64>> = d
         .best
-        .or(if d.candidates.is_empty() { None } else { Some(0) })
+        .or(if d.candidates.is_empty() {
+            None
+        } else {
+            Some(0)
+        })
         .map(|i| d.candidates[i].predictions.clone())
         .unwrap_or_default();
     let top_label = d
         .best
-        .or(if d.candidates.is_empty() { None } else { Some(0) })
+        .or(if d.candidates.is_empty() {
+            None
+        } else {
+            Some(0)
+        })
         .map(|i| format!("model + {}", d.candidates[i].kind.name()))
         .unwrap_or_default();
     let mut labels: Vec<(&str, &[Vec<f64>])> = vec![("baseline model", &d.baseline_predictions)];
@@ -95,8 +103,14 @@ pub fn run(a: &DiagnoseArgs) -> Result<Outcome, CliError> {
         labels.push((top_label.as_str(), &top_preds));
     }
     let figs = [
-        ("diagnosis-traces.svg", report::traces_figure(&s, &cases, &labels)),
-        ("diagnosis-spectra.svg", report::spectra_figure(&s, &cases, &labels)),
+        (
+            "diagnosis-traces.svg",
+            report::traces_figure(&s, &cases, &labels),
+        ),
+        (
+            "diagnosis-spectra.svg",
+            report::spectra_figure(&s, &cases, &labels),
+        ),
         ("diagnosis-ranking.svg", report::ranking_figure(&d)),
     ];
     for (name, f) in &figs {
@@ -112,7 +126,10 @@ pub fn run(a: &DiagnoseArgs) -> Result<Outcome, CliError> {
         cases.len(),
         d.seconds
     );
-    println!("{:>4} {:<22} {:>9} {:>10}  evidence", "rank", "effect", "reduction", "RMS after");
+    println!(
+        "{:>4} {:<22} {:>9} {:>10}  evidence",
+        "rank", "effect", "reduction", "RMS after"
+    );
     for (i, c) in d.candidates.iter().enumerate() {
         println!(
             "{:>4} {:<22} {:>9.3} {:>10.3}  {}",

@@ -18,11 +18,13 @@
 use super::{residual, spectrum, Calibration, Case, CompareError, Setup};
 use crate::gear::effects::{EncoderHarmonic, ReliefShape};
 use crate::gear::{Effect, EffectKind, Wheel, WheelSel};
-use serde_json::{json, Map, Value};
-use std::f64::consts::{FRAC_PI_2, PI};
+use serde_json::{Map, Value};
+use std::f64::consts::FRAC_PI_2;
 
 /// `best` is the top candidate only when its reduction is at least this (else `none`).
 pub const BEST_THRESHOLD: f64 = 0.2;
+/// Range of the mesh stiffness scale calibration.
+pub const CAL_RANGE: (f64, f64) = (0.25, 4.0);
 /// Ranking penalty per fitted parameter (reduction units): effects with many free values
 /// (per-tooth pitch errors) must explain clearly more than a two-parameter effect.
 pub const PARAM_PENALTY: f64 = 0.004;
@@ -121,7 +123,10 @@ impl Ctx<'_> {
     }
     /// The error measure (mean square with the encoder allowance), summed over cases.
     fn plain(&self, preds: &[Vec<f64>]) -> f64 {
-        self.residuals(preds).iter().map(|r| self.s.error_ms(r)).sum()
+        self.residuals(preds)
+            .iter()
+            .map(|r| self.s.error_ms(r))
+            .sum()
     }
     /// Fit target: base residuals (measured - baseline model) without the encoder allowance.
     fn base_res(&self) -> Vec<Vec<f64>> {
@@ -137,6 +142,11 @@ impl Ctx<'_> {
             .map(|(p, b)| p.iter().zip(b).map(|(x, y)| x - y).collect())
             .collect()
     }
+}
+
+/// Golden-section minimisation (public for the generator).
+pub fn golden_pub<F: FnMut(f64) -> f64>(f: F, a: f64, b: f64, iters: usize) -> (f64, f64) {
+    golden(f, a, b, iters)
 }
 
 /// Golden-section minimisation of `f` on [a, b] (`iters` steps).
@@ -199,8 +209,8 @@ pub fn calibrate(
                             ..cal
                         })
                     },
-                    0.25f64.ln(),
-                    4f64.ln(),
+                    CAL_RANGE.0.ln(),
+                    CAL_RANGE.1.ln(),
                     28,
                 );
                 cal.mesh_stiffness_scale = x.exp();
@@ -294,7 +304,157 @@ fn line_min(f: &mut dyn FnMut(f64) -> f64, lo: f64, hi: f64, iters: usize) -> (f
     }
 }
 
-/// Bounded scalar fit alternated with the stiffness calibration.
+/// Residual vector of a model variant: all cases' fit targets, concatenated.
+fn res_vec(cx: &Ctx, fx: &[Effect], cal: &Calibration) -> Result<Vec<f64>, CompareError> {
+    let p = cx.predict_all(fx, cal)?;
+    Ok(cx
+        .residuals(&p)
+        .iter()
+        .flat_map(|r| cx.s.fit_target(r))
+        .collect())
+}
+
+/// Bounded Levenberg-Marquardt on a few parameters `x` (forward-difference Jacobian with
+/// steps `h`, clamped to [lo, hi]).
+/// A residual-vector function of the parameters.
+type ResFn<'a> = dyn Fn(&[f64]) -> Result<Vec<f64>, CompareError> + 'a;
+
+fn lm(
+    f: &ResFn,
+    mut x: Vec<f64>,
+    lo: &[f64],
+    hi: &[f64],
+    h: &[f64],
+    iters: usize,
+) -> Result<Vec<f64>, CompareError> {
+    let n = x.len();
+    let mut r = f(&x)?;
+    let mut cost: f64 = r.iter().map(|v| v * v).sum();
+    let mut lambda = 1e-3;
+    for _ in 0..iters {
+        let mut jac: Vec<Vec<f64>> = Vec::with_capacity(n);
+        for i in 0..n {
+            let mut xp = x.clone();
+            let step = if x[i] + h[i] <= hi[i] { h[i] } else { -h[i] };
+            xp[i] += step;
+            let rp = f(&xp)?;
+            jac.push(rp.iter().zip(&r).map(|(a, b)| (a - b) / step).collect());
+        }
+        let mut jtj = vec![0.0; n * n];
+        let mut jtr = vec![0.0; n];
+        for i in 0..n {
+            jtr[i] = jac[i].iter().zip(&r).map(|(a, b)| a * b).sum();
+            for k in 0..n {
+                jtj[i * n + k] = jac[i].iter().zip(&jac[k]).map(|(a, b)| a * b).sum();
+            }
+        }
+        let mut improved = false;
+        for _ in 0..6 {
+            let mut a = jtj.clone();
+            for i in 0..n {
+                a[i * n + i] += lambda * jtj[i * n + i].max(1e-300);
+            }
+            let mut b: Vec<f64> = jtr.iter().map(|v| -v).collect();
+            let Some(d) = solve_dense(&mut a, &mut b, n) else {
+                lambda *= 10.0;
+                continue;
+            };
+            let xn: Vec<f64> = (0..n).map(|i| (x[i] + d[i]).clamp(lo[i], hi[i])).collect();
+            let rn = f(&xn)?;
+            let cn: f64 = rn.iter().map(|v| v * v).sum();
+            if cn < cost {
+                let rel = (cost - cn) / cost.max(1e-300);
+                x = xn;
+                r = rn;
+                cost = cn;
+                lambda = (lambda / 3.0).max(1e-9);
+                improved = true;
+                if rel < 1e-6 {
+                    return Ok(x);
+                }
+                break;
+            }
+            lambda *= 4.0;
+        }
+        if !improved {
+            break;
+        }
+    }
+    Ok(x)
+}
+
+/// Bounded fit of an every-tooth flank effect with `k` parameters (`make(x)`), jointly with
+/// the stiffness scale when `recal`: a grid on the first parameter, then Levenberg-Marquardt
+/// on all of them plus ln(scale).
+fn fit_scalar_n(
+    cx: &Ctx,
+    make: &dyn Fn(&[f64]) -> Effect,
+    x0: &[f64],
+    lo: &[f64],
+    hi: &[f64],
+    recal: bool,
+) -> Result<(Effect, Calibration), CompareError> {
+    let k = x0.len();
+    let mut err: Option<CompareError> = None;
+    let (g0, _) = line_min(
+        &mut |v| {
+            let mut x = x0.to_vec();
+            x[0] = v;
+            match cx.predict_all(&[make(&x)], &cx.cal) {
+                Ok(p) => cx.plain(&p),
+                Err(e) => {
+                    err.get_or_insert(e);
+                    f64::INFINITY
+                }
+            }
+        },
+        lo[0],
+        hi[0],
+        8,
+    );
+    if let Some(e) = err {
+        return Err(e);
+    }
+    let mut start = x0.to_vec();
+    start[0] = g0;
+    let (mut l, mut u, mut h) = (lo.to_vec(), hi.to_vec(), Vec::new());
+    for i in 0..k {
+        h.push(1e-3 * (hi[i] - lo[i]));
+    }
+    let ls0 = cx.cal.mesh_stiffness_scale.ln();
+    if recal {
+        // The whole calibration range: the baseline calibration may have absorbed part of
+        // the effect and sit far from the joint optimum.
+        start.push(ls0);
+        l.push(CAL_RANGE.0.ln());
+        u.push(CAL_RANGE.1.ln());
+        h.push(1e-3);
+    }
+    let base_cal = cx.cal;
+    let f = |x: &[f64]| -> Result<Vec<f64>, CompareError> {
+        let cal = if recal {
+            Calibration {
+                mesh_stiffness_scale: x[k].exp(),
+                ..base_cal
+            }
+        } else {
+            base_cal
+        };
+        res_vec(cx, &[make(&x[..k])], &cal)
+    };
+    let x = lm(&f, start, &l, &u, &h, 14)?;
+    let cal = if recal {
+        Calibration {
+            mesh_stiffness_scale: x[k].exp(),
+            ..base_cal
+        }
+    } else {
+        base_cal
+    };
+    Ok((make(&x[..k]), cal))
+}
+
+/// One-parameter form of [`fit_scalar_n`].
 fn fit_scalar(
     cx: &Ctx,
     make: &dyn Fn(f64) -> Effect,
@@ -302,60 +462,14 @@ fn fit_scalar(
     hi: f64,
     recal: bool,
 ) -> Result<(Effect, Calibration), CompareError> {
-    let mut cal = cx.cal;
-    let mut err: Option<CompareError> = None;
-    let mut x;
-    let mut lo_i = lo;
-    let mut hi_i = hi;
-    let rounds = if recal { 3 } else { 1 };
-    let mut r = 0;
-    loop {
-        let c0 = cal;
-        let (bx, _) = line_min(
-            &mut |v| match cx.predict_all(&[make(v)], &c0) {
-                Ok(p) => cx.plain(&p),
-                Err(e) => {
-                    err.get_or_insert(e);
-                    f64::INFINITY
-                }
-            },
-            lo_i,
-            hi_i,
-            12,
-        );
-        x = bx;
-        r += 1;
-        if r >= rounds {
-            break;
-        }
-        let (l, _) = golden(
-            |l| {
-                let c = Calibration {
-                    mesh_stiffness_scale: l.exp(),
-                    ..c0
-                };
-                match cx.predict_all(&[make(x)], &c) {
-                    Ok(p) => cx.plain(&p),
-                    Err(e) => {
-                        err.get_or_insert(e);
-                        f64::INFINITY
-                    }
-                }
-            },
-            (c0.mesh_stiffness_scale * 0.7).ln(),
-            (c0.mesh_stiffness_scale / 0.7).ln(),
-            14,
-        );
-        cal.mesh_stiffness_scale = l.exp();
-        // Later rounds search near the current value.
-        let w = 0.25 * (hi - lo);
-        lo_i = (x - w).max(lo);
-        hi_i = (x + w).min(hi);
-    }
-    if let Some(e) = err {
-        return Err(e);
-    }
-    Ok((make(x), cal))
+    fit_scalar_n(
+        cx,
+        &|x: &[f64]| make(x[0]),
+        &[0.0f64.clamp(lo, hi)],
+        &[lo],
+        &[hi],
+        recal,
+    )
 }
 
 /// Circular shift by `k` samples (positive: later).
@@ -435,7 +549,6 @@ fn fit_damage(cx: &Ctx) -> Result<Effect, CompareError> {
 /// shifted; ridge-regularised least squares of all tooth values.
 fn fit_pitch(cx: &Ctx) -> Result<(Effect, f64), CompareError> {
     let s = cx.s;
-    let one = s.z1 == s.z2;
     let wheel = WheelSel::Pinion;
     let z = s.z1 as usize;
     let unit = 1e-6;
@@ -476,7 +589,6 @@ fn fit_pitch(cx: &Ctx) -> Result<(Effect, f64), CompareError> {
     // Single pitch deviations f_j = a_j - a_{j-1}; std over the wheel.
     let single: Vec<f64> = (0..z).map(|j| acc[j] - acc[(j + z - 1) % z]).collect();
     let std = (single.iter().map(|v| v * v).sum::<f64>() / z as f64).sqrt();
-    let _ = one;
     Ok((
         Effect::AccumulatedPitch {
             wheel,
@@ -585,7 +697,7 @@ fn band_bins(s: &Setup) -> Vec<(String, Vec<usize>)> {
         v.push((name, vec![k * r]));
         if !one {
             let num = k * s.z1 as usize * r;
-            if num % s.z2 as usize == 0 {
+            if num.is_multiple_of(s.z2 as usize) {
                 v.push((format!("gear order {k}"), vec![num / s.z2 as usize]));
             }
         }
@@ -599,7 +711,7 @@ fn band_bins(s: &Setup) -> Vec<(String, Vec<usize>)> {
             sb.push(c + off * r);
             if !one {
                 let g = off * s.z1 as usize * r;
-                if g % s.z2 as usize == 0 {
+                if g.is_multiple_of(s.z2 as usize) {
                     sb.push(c - g / s.z2 as usize);
                     sb.push(c + g / s.z2 as usize);
                 }
@@ -819,40 +931,13 @@ fn fit_one(cx: &Ctx, kind: EffectKind) -> Result<Candidate, CompareError> {
             (e, c, 2)
         }
         EffectKind::TipRelief => {
-            let mk = |amount: f64, start: f64| Effect::TipRelief {
-                amount_m: amount,
-                start_roll_fraction: start,
+            let mk = |x: &[f64]| Effect::TipRelief {
+                amount_m: x[0],
+                start_roll_fraction: x[1],
                 wheel: WheelSel::Both,
                 shape: ReliefShape::Linear,
             };
-            let mut start = 0.6;
-            let (mut e, mut c) = fit_scalar(cx, &|v| mk(v, start), 0.0, 4e-5, true)?;
-            let amount = e.get("amount_m").unwrap_or(0.0);
-            let mut err = None;
-            let (st, _) = golden(
-                |st| match cx.predict_all(&[mk(amount, st)], &c) {
-                    Ok(p) => cx.plain(&p),
-                    Err(x) => {
-                        err.get_or_insert(x);
-                        f64::INFINITY
-                    }
-                },
-                0.3,
-                0.9,
-                12,
-            );
-            if let Some(x) = err {
-                return Err(x);
-            }
-            start = st;
-            let cx2 = Ctx {
-                s: cx.s,
-                cases: cx.cases,
-                base: cx.base.clone(),
-                cal: c,
-                base_err: cx.base_err,
-            };
-            (e, c) = fit_scalar(&cx2, &|v| mk(v, start), 0.0, 4e-5, true)?;
+            let (e, c) = fit_scalar_n(cx, &mk, &[0.0, 0.6], &[0.0, 0.3], &[4e-5, 0.9], true)?;
             (e, c, 3)
         }
         EffectKind::LeadCrowning => {
@@ -957,7 +1042,6 @@ fn fit_one(cx: &Ctx, kind: EffectKind) -> Result<Candidate, CompareError> {
         predictions,
     };
     c.evidence = evidence(cx, &c);
-    let _ = json!(null);
     Ok(c)
 }
 
@@ -1027,7 +1111,11 @@ pub fn diagnose(
         .iter()
         .map(|c| s.predict(c, &[], &cal))
         .collect::<Result<_, _>>()?;
-    let base_res: Vec<Vec<f64>> = cases.iter().zip(&base).map(|(c, p)| residual(c, p)).collect();
+    let base_res: Vec<Vec<f64>> = cases
+        .iter()
+        .zip(&base)
+        .map(|(c, p)| residual(c, p))
+        .collect();
     let base_err = s.error_rms(&base_res);
     let cx = Ctx {
         s,
@@ -1061,6 +1149,3 @@ pub fn diagnose(
         seconds: t0.elapsed().as_secs_f64(),
     })
 }
-
-/// Keep `PI` referenced for phase arithmetic in callers.
-pub const HALF_TURN: f64 = PI;

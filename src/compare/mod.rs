@@ -181,7 +181,7 @@ impl Setup {
                 rec.pinion_teeth, rec.gear_teeth, self.z1, self.z2
             )));
         }
-        if !(rec.pinion_torque_nm > 0.0) {
+        if rec.pinion_torque_nm.is_nan() || rec.pinion_torque_nm <= 0.0 {
             return Err(CompareError::Input(format!(
                 "{name}: pinion_torque_nm must be > 0 (the pinion drives), found {}",
                 rec.pinion_torque_nm
@@ -320,9 +320,13 @@ impl Setup {
             // Gear order kk: pinion order kk z1 / z2 -> bin kk z1 revs / z2 (integer when the
             // basic period is whole).
             let num = kk * self.z1 * self.revs;
-            for bin in [Some(bp), (num % self.z2 == 0).then(|| (num / self.z2) as usize)]
-                .into_iter()
-                .flatten()
+            for bin in [
+                Some(bp),
+                num.is_multiple_of(self.z2)
+                    .then(|| (num / self.z2) as usize),
+            ]
+            .into_iter()
+            .flatten()
             {
                 if !v.iter().any(|(b, _)| *b == bin) {
                     v.push((bin, a));

@@ -58,7 +58,7 @@ fn band_defs(s: &Setup, n: usize) -> Vec<BandDef> {
         });
         if !one {
             let num = k * s.z1 as usize * r;
-            if num % s.z2 as usize == 0 {
+            if num.is_multiple_of(s.z2 as usize) {
                 v.push(BandDef {
                     key: format!("gear_order_{k}"),
                     bins: vec![num / s.z2 as usize],
@@ -85,7 +85,7 @@ fn band_defs(s: &Setup, n: usize) -> Vec<BandDef> {
             sb.push(c + off * r);
             if !one {
                 let g = off * s.z1 as usize * r;
-                if g % s.z2 as usize == 0 {
+                if g.is_multiple_of(s.z2 as usize) {
                     sb.push(c - g / s.z2 as usize);
                     sb.push(c + g / s.z2 as usize);
                 }
@@ -156,7 +156,8 @@ pub fn band_table(s: &Setup, cases: &[Case], models: &[Vec<f64>]) -> Vec<BandRow
         .map(|d| {
             let meas = rss(0, &d.bins);
             let res = rss(2, &d.bins);
-            let tol = d.abs + d.rel * meas + NOISE_FACTOR * noise_bin * (d.bins.len() as f64).sqrt();
+            let tol =
+                d.abs + d.rel * meas + NOISE_FACTOR * noise_bin * (d.bins.len() as f64).sqrt();
             BandRow {
                 band: d.key.clone(),
                 measured_arcsec: meas,
@@ -245,7 +246,11 @@ pub fn traces_figure(s: &Setup, cases: &[Case], models: &[(&str, &[Vec<f64>])]) 
                 "pinion tooth number (basic mesh period)",
                 "TE [arcsec], mean removed",
             )
-            .with(Series::line("measured (synchronous average)", x.clone(), c.te.clone()));
+            .with(Series::line(
+                "measured (synchronous average)",
+                x.clone(),
+                c.te.clone(),
+            ));
             for (label, m) in models {
                 if let Some(v) = m.get(i) {
                     p = p.with(Series::line(*label, x.clone(), v.clone()));
@@ -420,7 +425,11 @@ pub fn diagnosis_markdown(s: &Setup, cases: &[Case], d: &Diagnosis, figures: &[&
         s.allowance
     );
     let _ = writeln!(m, "## Where the baseline fails\n");
-    m.push_str(&bands_markdown(&band_table(s, cases, &d.baseline_predictions)));
+    m.push_str(&bands_markdown(&band_table(
+        s,
+        cases,
+        &d.baseline_predictions,
+    )));
     let _ = writeln!(m, "\n## Ranking\n\n| rank | effect | reduction | RMS after [arcsec] | parameters | evidence |\n|---|---|---|---|---|---|");
     for (i, c) in d.candidates.iter().enumerate() {
         let params: Vec<String> = c

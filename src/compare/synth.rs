@@ -32,6 +32,10 @@ pub struct Synth {
     pub main: Option<(&'static str, f64)>,
     /// Applied model-form stiffness factor.
     pub stiffness_factor: f64,
+    /// RMS [arcsec] of the effect's TE that no stiffness calibration can absorb (over the
+    /// records), and how many draws were rejected as invisible (below the noise RMS).
+    pub visible_rms_arcsec: f64,
+    pub redraws: usize,
     pub records: Vec<TeRecord>,
 }
 
@@ -67,8 +71,8 @@ pub fn draw(kind: EffectKind, z1: u32, rng: &mut SplitMix64) -> (Effect, &'stati
             let std = u(rng, 2e-6, 6e-6);
             let single: Vec<f64> = (0..z1).map(|_| std * rng.normal()).collect();
             let mean = single.iter().sum::<f64>() / z1 as f64;
-            let realised = (single.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / z1 as f64)
-                .sqrt();
+            let realised =
+                (single.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / z1 as f64).sqrt();
             (
                 Effect::PitchErrorRandom {
                     std_m: std,
@@ -189,9 +193,73 @@ pub fn generate(
     let z2 = rig.geometry.gear.teeth;
     let sign = if rng.uniform() < 0.5 { -1.0 } else { 1.0 };
     let factor = 1.0 + sign * (0.10 + 0.10 * rng.uniform());
+    let base = rig.all_effects();
+    let eval = |fx: &[Effect], t: f64, s: f64| -> Result<Vec<f64>, String> {
+        let mut v = model
+            .evaluate(
+                t,
+                fx,
+                &EvalOptions {
+                    stiffness_scale: s,
+                    detail: false,
+                    quasi_static_torque: true,
+                    parallel: false,
+                    ..Default::default()
+                },
+            )
+            .map_err(|e| e.to_string())?
+            .te_arcsec;
+        super::demean(&mut v);
+        Ok(v)
+    };
+    // Part of an effect's TE that a stiffness calibration cannot absorb.
+    let visible = |e: &Effect| -> Result<f64, String> {
+        let mut fx = base.clone();
+        fx.push(e.clone());
+        let with: Vec<Vec<f64>> = loads
+            .iter()
+            .map(|&t| eval(&fx, t, factor))
+            .collect::<Result<_, _>>()?;
+        let mut bad = None;
+        let cost = |l: f64| -> f64 {
+            let mut c = 0.0;
+            let mut n = 0usize;
+            for (w, &t) in with.iter().zip(loads) {
+                match eval(&base, t, l.exp()) {
+                    Ok(v) => {
+                        c += w.iter().zip(&v).map(|(a, b)| (a - b).powi(2)).sum::<f64>();
+                        n += v.len();
+                    }
+                    Err(e) => {
+                        bad.get_or_insert(e);
+                        return f64::INFINITY;
+                    }
+                }
+            }
+            c / n.max(1) as f64
+        };
+        let (_, c) = super::diagnose::golden_pub(cost, factor.ln() - 0.6, factor.ln() + 0.6, 20);
+        if let Some(e) = bad {
+            return Err(e);
+        }
+        Ok(c.sqrt())
+    };
+    let mut redraws = 0;
+    let mut vis = 0.0;
     let (effect, main) = match kind {
         Some(k) => {
-            let (e, n, v) = draw(k, z1, &mut rng);
+            let mut out = None;
+            for _ in 0..40 {
+                let (e, n, v) = draw(k, z1, &mut rng);
+                vis = visible(&e)?;
+                if vis >= noise_rms_arcsec {
+                    out = Some((e, n, v));
+                    break;
+                }
+                redraws += 1;
+            }
+            let (e, n, v) =
+                out.ok_or_else(|| format!("{}: no draw is visible above the noise", k.name()))?;
             (Some(e), Some((n, v)))
         }
         None => (None, None),
@@ -268,6 +336,8 @@ pub fn generate(
         effect,
         main,
         stiffness_factor: factor,
+        visible_rms_arcsec: vis,
+        redraws,
         records,
     })
 }

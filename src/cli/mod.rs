@@ -112,7 +112,8 @@ pub fn dispatch(cli: &Cli) -> Result<Outcome, CliError> {
     }
 }
 
-/// Placeholder for commands whose issue has not landed yet.
+/// Placeholder for commands whose issue has not landed yet (none left; kept for new stubs).
+#[allow(dead_code)]
 pub(crate) fn not_yet(name: &str) -> Result<Outcome, CliError> {
     Err(CliError::new(format!(
         "error: `gearfe {name}` is not implemented yet"

@@ -370,3 +370,35 @@ fn penalty_study_ka_100x_to_1e4x_adjacent_stiffness() {
         );
     }
 }
+
+#[test]
+fn contact_builder_deck_runs_under_gearfe_run_like_the_library() {
+    // decks/contact/hertz_cylinder_on_plane_coy_chao.bdf is `ContactProblem::to_bdf` of the
+    // Coy & Chao cylinder-on-plane case at a fixed centre-line displacement (regenerate with
+    // UPDATE_GOLDEN=1). Read back by the deck reader it must give the library's gap forces.
+    let spec = HertzSpec::new(0.02, None, 1e5);
+    let delta = 2.4e-6;
+    let (p, _) = hertz_problem(&spec, delta);
+    let path = "decks/contact/hertz_cylinder_on_plane_coy_chao.bdf";
+    if std::env::var_os("UPDATE_GOLDEN").is_some() {
+        std::fs::write(
+            path,
+            p.to_bdf("Hertz cylinder R 20 mm on a plane, steel, Coy & Chao mesh (c/e = 1), centre line moved 2.4 um"),
+        )
+        .unwrap();
+    }
+    let lib = p.solve().unwrap();
+    let o = run(path);
+    let s = &o.results.subcases[0];
+    let gaps = &s.nonlinear.as_ref().unwrap().gaps;
+    assert_eq!(gaps.len(), lib.pairs.len());
+    let fmax = lib.pairs.iter().fold(0.0f64, |m, g| m.max(g.axial_force));
+    assert!(fmax > 0.0);
+    for (d, l) in gaps.iter().zip(&lib.pairs) {
+        assert_eq!(d.status, l.status);
+        assert!(
+            (d.axial_force - l.axial_force).abs() < 1e-6 * fmax,
+            "{d:?} vs {l:?}"
+        );
+    }
+}

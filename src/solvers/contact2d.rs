@@ -300,7 +300,12 @@ impl ContactProblem {
             s,
             "$ {title}\n$ written by gearfe::solvers::contact2d (plane strain, CGAP contact pairs)"
         );
-        let _ = writeln!(s, "SOL 106\nCEND\nTITLE = {title}\nECHO = NONE\nSUBCASE 1\n  SPC = 1\n  LOAD = 2\n  NLPARM = 1\n  DISP = ALL\n  SPCFORCE = ALL\n  FORCE = ALL\nBEGIN BULK");
+        let has_loads = self.bodies.iter().any(|b| !b.loads.is_empty());
+        let _ = writeln!(
+            s,
+            "SOL 106\nCEND\nTITLE = {title}\nECHO = NONE\nSUBCASE 1\n  SPC = 1\n{}  NLPARM = 1\n  DISP = ALL\n  SPCFORCE = ALL\n  FORCE = ALL\nBEGIN BULK",
+            if has_loads { "  LOAD = 2\n" } else { "" }
+        );
         let p = self.params();
         let _ = writeln!(
             s,
@@ -321,7 +326,13 @@ impl ContactProblem {
                     let pid = if nodes[0].0 < cm.grid_offset[1] { 1 } else { 2 };
                     let ids: Vec<String> =
                         nodes.iter().map(|n| m.node(*n).id.0.to_string()).collect();
-                    let _ = writeln!(s, "{},{},{},{}", e.card, e.id, pid, ids.join(","));
+                    // at most 6 grids on the first line (10 fields), the rest continued
+                    let (first, rest) = ids.split_at(ids.len().min(6));
+                    let _ = write!(s, "{},{},{},{}", e.card, e.id, pid, first.join(","));
+                    if !rest.is_empty() {
+                        let _ = write!(s, "\n,{}", rest.join(","));
+                    }
+                    let _ = writeln!(s);
                 }
                 ElementKind::Gap {
                     nodes,

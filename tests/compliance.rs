@@ -282,22 +282,21 @@ fn ste_reads_fe_files_steel_and_nylon_mean_stiffness_vs_iso_c_gamma() {
 }
 
 #[test]
-#[ignore = "refinement study (minutes: refine 2 has 124k dofs); table in docs/VERIFICATION.md"]
-fn c_b_converges_under_refinement() {
-    // Fig. 3.3 analogue, refine 1 (7504 elements) -> 2 (38752 elements), measured 01:47 UTC:
-    // C_B diagonal at the pitch point, mid-face +0.30 %; pitch-point line-load compliance
-    // +2.1 %, whose Richardson estimate (second order: error of refine 2 = (q2 - q1)/3) puts
-    // refine 2 within 0.7 % of the limit. Asserted: diagonal < 1 %, line load < 3 %, refine-2
-    // estimate < 1 %.
+#[ignore = "refinement study (minutes, 4.7 GB: refine 3 has 344k dofs); table in docs/VERIFICATION.md"]
+fn c_b_converges_to_1pct_under_refinement() {
+    // Fig. 3.3 analogue, measured with `gearfe compliance --refine N` (same code path):
+    // refine 1 (7504 elements) -> 2 (38 752) -> 3 (109 872): pitch-point line-load body
+    // compliance 2.2031e-11 -> 2.2503e-11 -> 2.2602e-11 m^2/N (+2.1 %, +0.44 %), mid-face
+    // diagonal +0.30 %, +0.08 %. Asserted: refine 2 -> 3 below 1 %.
     let r = rig("thesis-steel-32-32.toml");
-    let rows = fe::convergence(&r, Wheel::Pinion, &FeSpec::default(), &[1, 2], &|_| {}).unwrap();
+    let rows = fe::convergence(&r, Wheel::Pinion, &FeSpec::default(), &[1, 2, 3], &|_| {}).unwrap();
     for row in &rows {
         eprintln!("{row:?}");
     }
-    let (a, b) = (&rows[0], &rows[1]);
+    let (a, b) = (&rows[1], &rows[2]);
     assert!((a.c_diag_pitch_mid / b.c_diag_pitch_mid - 1.0).abs() < 0.01);
-    assert!((a.q_line_pitch / b.q_line_pitch - 1.0).abs() < 0.03);
-    assert!(((b.q_line_pitch - a.q_line_pitch) / 3.0 / b.q_line_pitch).abs() < 0.01);
+    assert!((a.q_line_pitch / b.q_line_pitch - 1.0).abs() < 0.01);
+    assert!((a.c_mean / b.c_mean - 1.0).abs() < 0.01);
 }
 
 #[test]

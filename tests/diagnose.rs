@@ -318,3 +318,176 @@ fn te_cases_v1_to_v4() {
     let _ = Effect::parse_with("modulus=youngs_modulus_pa=2e11");
     let _ = EffectKind::Modulus;
 }
+
+fn run_cli(args: &[&str]) -> gearfe::cli::Outcome {
+    use clap::Parser;
+    let cli = gearfe::cli::Cli::try_parse_from(args).unwrap_or_else(|e| panic!("{e}"));
+    gearfe::cli::dispatch(&cli).unwrap_or_else(|e| panic!("{e}"))
+}
+
+fn keys(v: &serde_json::Value) -> Vec<String> {
+    let mut k: Vec<String> = v.as_object().unwrap().keys().cloned().collect();
+    k.sort();
+    k
+}
+
+/// `gearfe diagnose` writes diagnosis/1 with exactly the documented fields
+/// (../shared/formats/diagnosis.md), and a report holding the plots and the numbers.
+#[test]
+fn diagnose_cli_writes_documented_json_and_report() {
+    let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join("diagnose-cli");
+    let _ = std::fs::remove_dir_all(&out);
+    let rig_path = root().join("decks/rigs/te-cases-steel.toml");
+    let rec = data("v3-steel-4hz-40nm.csv");
+    let o = run_cli(&[
+        "gearfe",
+        "diagnose",
+        rig_path.to_str().unwrap(),
+        rec.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o, gearfe::cli::Outcome::Success);
+    let js: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("diagnosis.json")).unwrap())
+            .unwrap();
+    assert_eq!(
+        keys(&js),
+        [
+            "baseline",
+            "best",
+            "calibrated",
+            "candidates",
+            "format",
+            "records"
+        ]
+    );
+    assert_eq!(js["format"], "diagnosis/1");
+    assert_eq!(js["records"][0], "v3-steel-4hz-40nm.csv");
+    assert!(js["calibrated"]["mesh_stiffness_scale"].as_f64().unwrap() > 0.0);
+    assert_eq!(keys(&js["baseline"]), ["bands", "rms_residual_arcsec"]);
+    let base = js["baseline"]["rms_residual_arcsec"].as_f64().unwrap();
+    assert!(base > 0.0);
+    let bands = js["baseline"]["bands"].as_array().unwrap();
+    assert!(bands.len() >= 10);
+    for b in bands {
+        assert_eq!(
+            keys(b),
+            ["band", "fails", "measured_arcsec", "model_arcsec"]
+        );
+        assert!(b["fails"].is_boolean());
+    }
+    let names: Vec<&str> = bands.iter().map(|b| b["band"].as_str().unwrap()).collect();
+    for n in [
+        "shaft_order_1",
+        "mesh_harmonic_1",
+        "mesh_sidebands_1",
+        "noise_floor",
+    ] {
+        assert!(names.contains(&n), "{n}");
+    }
+    let cands = js["candidates"].as_array().unwrap();
+    assert_eq!(cands.len(), gearfe::compare::diagnose::TRIED.len());
+    for c in cands {
+        assert_eq!(
+            keys(c),
+            [
+                "effect",
+                "evidence",
+                "params",
+                "reduction",
+                "rms_residual_arcsec"
+            ]
+        );
+        let name = c["effect"].as_str().unwrap();
+        assert!(EffectKind::from_name(name).is_some(), "{name}");
+        // reduction = 1 - rms_after / rms_baseline (rounded to 1e-4 in the file).
+        let r = c["reduction"].as_f64().unwrap();
+        let rms = c["rms_residual_arcsec"].as_f64().unwrap();
+        assert!((r - (1.0 - rms / base)).abs() < 1e-3, "{name}");
+        assert!(!c["evidence"].as_str().unwrap().is_empty());
+        // SI parameter keys name their unit.
+        for (k, v) in c["params"].as_object().unwrap() {
+            if v.is_number() {
+                assert!(
+                    k.ends_with("_m")
+                        || k.ends_with("_rad")
+                        || k.ends_with("_pa")
+                        || k.ends_with("_arcsec")
+                        || k.ends_with("_kg")
+                        || k.ends_with("_kg_m2")
+                        || k.ends_with("_m_per_m")
+                        || k.ends_with("_rad_per_s")
+                        || ["fraction", "stiffness_loss", "tooth_index", "order", "seed"]
+                            .contains(&k.as_str())
+                        || k.ends_with("_fraction")
+                        || k.ends_with("_scale"),
+                    "{name}: {k}"
+                );
+            }
+        }
+    }
+    assert_eq!(js["best"], "tooth_damage");
+    assert_eq!(cands[0]["effect"], "tooth_damage");
+    assert_eq!(cands[0]["params"]["tooth_index"], 7);
+    // The report: the three figures, the numbers and the --with line.
+    let md = std::fs::read_to_string(out.join("diagnosis.md")).unwrap();
+    for f in [
+        "diagnosis-traces.svg",
+        "diagnosis-spectra.svg",
+        "diagnosis-ranking.svg",
+    ] {
+        assert!(md.contains(&format!("]({f})")), "{f}");
+        let svg = std::fs::read_to_string(out.join(f)).unwrap();
+        assert!(svg.starts_with("<svg") || svg.contains("<svg"), "{f}");
+    }
+    assert!(md.contains("**best: `tooth_damage`**"));
+    assert!(md.contains(&format!("{base:.3}")));
+    let red = cands[0]["reduction"].as_f64().unwrap();
+    assert!(
+        md.contains(&format!("{:.1} %", 100.0 * red)),
+        "reduction in words"
+    );
+    assert!(md.contains("--with tooth_damage="));
+    assert!(md.contains("| shaft_order_2 |"));
+    let svg = std::fs::read_to_string(out.join("diagnosis-spectra.svg")).unwrap();
+    assert!(svg.contains("pinion shaft order"));
+}
+
+/// `gearfe compare --with`: the error falls with the effect added, before/after side by side.
+#[test]
+fn compare_cli_shows_the_error_fall_with_the_effect() {
+    let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join("compare-cli");
+    let _ = std::fs::remove_dir_all(&out);
+    let rig_path = root().join("decks/rigs/te-cases-nylon.toml");
+    let rec = data("v4-nylon-4hz-40nm.csv");
+    let o = run_cli(&[
+        "gearfe",
+        "compare",
+        rig_path.to_str().unwrap(),
+        rec.to_str().unwrap(),
+        "--with",
+        "eccentricity_pinion=amplitude_m=2e-5,phase_rad=-1.03",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    // Mesh harmonics 2 and 3 still fail their tolerance (model form, docs/DIAGNOSIS.md).
+    assert_eq!(o, gearfe::cli::Outcome::ChecksFailed);
+    let js: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("compare.json")).unwrap()).unwrap();
+    let before = js["rms_residual_arcsec"].as_f64().unwrap();
+    let after = js["with_effects"]["rms_residual_arcsec"].as_f64().unwrap();
+    eprintln!("v4 compare: {before:.3} -> {after:.3} arcsec with the README's 20 um runout");
+    assert!(after < 0.7 * before, "{before} -> {after}");
+    let bands = js["bands"].as_array().unwrap();
+    let so1 = bands.iter().find(|b| b["band"] == "shaft_order_1").unwrap();
+    // Order 1 (95.3 arcsec measured) is now explained to within a few arcsec (the records'
+    // 20 um is seen as 21.4 um by the static model, so 20 um leaves ~6 arcsec).
+    let res1 = so1["residual_arcsec"].as_f64().unwrap();
+    let meas1 = so1["measured_arcsec"].as_f64().unwrap();
+    eprintln!("shaft order 1: measured {meas1:.2}, residual {res1:.2} arcsec");
+    assert!(res1 < 0.1 * meas1, "{res1} vs {meas1}");
+    let md = std::fs::read_to_string(out.join("compare.md")).unwrap();
+    assert!(md.contains("compare-traces.svg") && md.contains("compare-spectra.svg"));
+    assert!(md.contains(&format!("{before:.3}")) && md.contains(&format!("{after:.3}")));
+}

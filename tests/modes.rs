@@ -219,7 +219,7 @@ fn beam_bending(bl: &[f64], count: usize) -> Vec<f64> {
 }
 
 /// Euler-Bernoulli cantilever (Blevins table 8-1), 40 CBAR elements with consistent mass:
-/// first 6 modes within 0.5 % (measured: see docs/VERIFICATION.md "Normal modes").
+/// first 6 modes within 0.5 % (the bar); measured <= 0.0006 %, asserted 0.01 %.
 #[test]
 fn euler_bernoulli_cantilever_cbar_40_elements() {
     let o = run(&temp_deck("cantilever40", &cbar_beam(40, true, 6)));
@@ -227,13 +227,13 @@ fn euler_bernoulli_cantilever_cbar_40_elements() {
     let f = freqs(&o);
     let exact = beam_bending(&CANTILEVER_BL, 6);
     for (i, (a, b)) in f.iter().zip(&exact).enumerate() {
-        assert!(rel(*a, *b) < 5e-3, "mode {}: {a} vs {b}", i + 1);
+        assert!(rel(*a, *b) < 1e-4, "mode {}: {a} vs {b}", i + 1);
     }
 }
 
 /// Free-free Euler-Bernoulli beam (Blevins table 8-1), 40 CBAR elements, no constraints:
-/// exactly 6 rigid-body modes (|f| < 1e-3 Hz, against 58 Hz for the first elastic one), then
-/// the first 6 elastic modes within 0.5 %.
+/// exactly 6 rigid-body modes (|f| < 2e-4 Hz measured, against 58.24 Hz for the first elastic
+/// one), then the first 6 elastic modes within 0.5 % (the bar; asserted 0.01 %).
 #[test]
 fn euler_bernoulli_free_free_cbar_rigid_body_modes() {
     let o = run(&temp_deck("freefree40", &cbar_beam(40, false, 12)));
@@ -252,7 +252,8 @@ fn euler_bernoulli_free_free_cbar_rigid_body_modes() {
     }
     let exact = beam_bending(&FREE_FREE_BL, 6);
     for (i, (a, b)) in f[6..].iter().zip(&exact).enumerate() {
-        assert!(rel(*a, *b) < 5e-3, "elastic mode {}: {a} vs {b}", i + 1);
+        // Measured <= 0.0011 % (mode 6, 520.2646 vs 520.2590 Hz).
+        assert!(rel(*a, *b) < 1e-4, "elastic mode {}: {a} vs {b}", i + 1);
     }
 }
 
@@ -472,9 +473,36 @@ fn free_free_cube_rigid_modes_and_repeated_roots() {
         clusters.iter().any(|c| *c >= 2),
         "expected repeated roots in a cube, clusters {clusters:?} of {lam:?}"
     );
-    // Completeness above the last complete cluster: a second run asking for exactly the
-    // modes through that cluster must report the same values and pass its Sturm check.
-    assert!(sc.modes.len() == 16);
+    // Every copy of each cluster: a range request [0, just above the cluster] returns exactly
+    // the modes through the cluster, and its Sturm count (n(V2), an L D L^T inertia) agrees.
+    let path = temp_deck("free_cube", &s);
+    let (model, _, _, _) = gearfe::cli::run::load_model(&path).unwrap();
+    let lib = gearfe::assembly::Library::for_model(&model);
+    let mut through = 6;
+    eprintln!("free cube elastic clusters {clusters:?}, lambda {lam:?}");
+    for c in clusters.iter().take(4) {
+        through += c;
+        if through >= lam.len() {
+            break;
+        }
+        let f_top = sc.modes[through - 1].frequency_hz;
+        let f_next = sc.modes[through].frequency_hz;
+        let req = ModeRequest {
+            v2_hz: Some(0.5 * (f_top + f_next)),
+            nd: None,
+            ..ModeRequest::lowest(0)
+        };
+        let ms = modes::solve_model_with(&model, &model.subcases[0], &lib, &req).unwrap();
+        assert_eq!(
+            ms.modes.len(),
+            through,
+            "cluster of {c} ending at {f_top} Hz"
+        );
+        assert_eq!(ms.modes.sturm.count, through);
+        for (a, b) in ms.modes.eigenvalues[6..].iter().zip(&lam[6..through]) {
+            assert!(rel(*a, *b) < 1e-9);
+        }
+    }
 }
 
 // ---------------------------------------------------------------------------------------

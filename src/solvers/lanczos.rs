@@ -627,11 +627,15 @@ pub fn solve(
     };
     let mut locked = Basis::new(n);
     let mut values: Vec<f64> = Vec::new();
-    let mut op = Operator {
+    // The first operator's shift lies below every wanted eigenvalue (0, a small negative
+    // shift or lambda(V1)): it is kept for the final refinement, where a shift inside the
+    // spectrum would amplify one eigenvector in every column.
+    let first_op = Operator {
         fac: first,
         m,
         sigma,
     };
+    let mut later: Option<Operator> = None;
     let mut shifts = Vec::new();
     let mut sturm = SturmCheck {
         lower: window.lo,
@@ -642,18 +646,25 @@ pub fn solve(
     let t_it = std::time::Instant::now();
     let f_before = stats.factor_s;
     let rounds = if target == 0 { 0 } else { params.max_shifts };
+    let mut stalls = 0usize;
     for round in 0..rounds {
         shifts.push(sigma);
         stats.shifts += 1;
         let need = target.saturating_sub(values.len()).max(1);
-        let max_dim = (3 * need + 8 * params.block.max(1)).clamp(40, 600);
+        // Basis size: generous (a restart loses the Krylov space), bounded by ~2 GB of V and
+        // M V.
+        let mem_cap = (2.0e9 / (16.0 * n.max(1) as f64)) as usize;
+        let max_dim = (4 * need + 10 * params.block.max(1))
+            .clamp(60, 800)
+            .min(mem_cap.max(2 * need + 2 * params.block.max(1)));
         let goal = RunGoal {
             lo,
             hi,
             need,
             max_dim,
         };
-        let res = run(&op, &locked, &goal, params, &mut rng, &mut stats);
+        let op = later.as_ref().unwrap_or(&first_op);
+        let res = run(op, &locked, &goal, params, &mut rng, &mut stats);
         let mut next = res.next;
         for (lam, x) in res.pairs {
             let mut mx = vec![0.0; n];
@@ -670,6 +681,7 @@ pub fn solve(
         // Completeness.
         let mut sorted: Vec<f64> = values.clone();
         sorted.sort_by(f64::total_cmp);
+        let debug = std::env::var_os("GEARFE_LANCZOS_DEBUG").is_some();
         if let Some(rc) = range_count {
             let found = sorted.iter().filter(|l| **l >= lo && **l <= hi).count();
             sturm.count = rc;
@@ -704,6 +716,13 @@ pub fn solve(
                 }
             }
         }
+        if debug {
+            eprintln!(
+                "lanczos round {round}: sigma {sigma:e}, max_dim {max_dim}, found {} {:?}, next {next:?}, sturm {sturm:?}",
+                sorted.len(),
+                sorted
+            );
+        }
         if round + 1 == params.max_shifts {
             break;
         }
@@ -712,7 +731,16 @@ pub fn solve(
         // up to between the highest converged and the next estimate.
         let top = sorted.last().copied();
         let missing_below = sturm.count > sturm.found && sorted.len() >= target;
-        if !missing_below {
+        if missing_below {
+            stalls += 1;
+            // A second miss at the same shift: move the operator next to the check point,
+            // where the missed eigenvalue (below it, not locked) is then the nearest.
+            if stalls >= 2 && sturm.upper.is_finite() {
+                sigma = sturm.upper - 1e-3 * (sturm.upper - sigma).abs();
+                stalls = 0;
+            }
+        } else {
+            stalls = 0;
             if let Some(t) = top {
                 let nxt = next
                     .take()
@@ -725,7 +753,7 @@ pub fn solve(
         }
         let (s, f) = factor_near(symbolic, &k, &m, sigma, scale, &mut stats)?;
         sigma = s;
-        op = Operator { fac: f, m, sigma };
+        later = Some(Operator { fac: f, m, sigma });
     }
     stats.iterate_s = t_it.elapsed().as_secs_f64() - (stats.factor_s - f_before);
     // Sort, select.
@@ -735,7 +763,7 @@ pub fn solve(
     let keep = order.len().min(target);
     order.truncate(keep);
     let x: Vec<f64> = order.iter().flat_map(|&i| locked.col(i).to_vec()).collect();
-    let (out_values, vectors) = match refine(&op, &k, &x, keep, &mut stats) {
+    let (out_values, vectors) = match refine(&first_op, &k, &x, keep, &mut stats) {
         Some(r) => r,
         None => (
             order.iter().map(|&i| values[i]).collect(),

@@ -22,8 +22,10 @@ pub enum Ordering {
     Amd,
 }
 
-/// Below this order AMD is as good and METIS' setup is not worth it.
-pub const ND_MIN_ORDER: usize = 200;
+/// Below this order faer's AMD is used: on the hexa8 cube (benches/modes.rs, release,
+/// loaded 2-core machine) analyse + factor took 25 ms with AMD vs 159 ms with METIS at 3,630
+/// DOF, but 31.3 s with AMD vs 8.0 s with METIS at 34,914 DOF.
+pub const ND_MIN_ORDER: usize = 10_000;
 
 /// A permutation `fwd` (new -> old) with its inverse `inv` (old -> new).
 #[derive(Clone, Debug, PartialEq, Eq)]

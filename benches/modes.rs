@@ -1,5 +1,5 @@
 //! Normal-modes benchmarks on the peers' hexa8 cube (`deck::generate::hexa8_block_deck`, the
-//! Rust twin of tools/gen_block.py): lowest 20 modes (ordering + symbolic + factorizations +
+//! Rust twin of tools/bench/gen_block.py): lowest 20 modes (ordering + symbolic + factorizations +
 //! block Lanczos + post-processing), and the Cholesky of K with METIS nested dissection vs
 //! AMD (the statics path).
 //!

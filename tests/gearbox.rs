@@ -166,7 +166,8 @@ fn lanczos_spring_chain_closed_form() {
     }
     t.push_str("ENDDATA\n");
     let a = analysis::assemble("chain.bdf", &t).unwrap();
-    let sol = analysis::lanczos(&a, 3, -1.0).unwrap();
+    let sol = analysis::eigen(&a, 3).unwrap();
+    assert!(sol.sturm_passed());
     for (k, w2) in sol.omega2.iter().enumerate() {
         let w = 2.0
             * (1000.0f64 / 2.0).sqrt()
@@ -232,7 +233,8 @@ fn mystran_golden_celas_deck_first_10() {
         .collect();
     let deck = std::fs::read_to_string("decks/gearbox/gearbox-celas.bdf").unwrap();
     let a = analysis::assemble("gearbox-celas.bdf", &deck).unwrap();
-    let sol = analysis::lanczos(&a, 10, -1000.0).unwrap();
+    let sol = analysis::eigen(&a, 10).unwrap();
+    assert!(sol.sturm_passed(), "{:?}", sol.sturm);
     for k in 0..10 {
         let f = sol.omega2[k].sqrt() / (2.0 * std::f64::consts::PI);
         assert!(

@@ -86,6 +86,18 @@ pub fn run(args: &GearboxArgs) -> Result<Outcome, CliError> {
     );
     let _ = writeln!(
         txt,
+        "# Sturm check: {} eigenvalues below the bound, {} found ({}); max residual {:.1e}",
+        run.eigen.sturm.0,
+        run.eigen.sturm.1,
+        if run.eigen.sturm_passed() {
+            "passed"
+        } else {
+            "FAILED"
+        },
+        run.eigen.max_residual
+    );
+    let _ = writeln!(
+        txt,
         "# mode  freq_hz  class  strain-energy fractions (largest parts)"
     );
     let mut csv = String::from("mode,freq_hz,class,kinetic_casing,kinetic_shafts_gears");
@@ -186,6 +198,10 @@ pub fn run(args: &GearboxArgs) -> Result<Outcome, CliError> {
         "first_casing_plate_hz": firsts[0],
         "first_shaft_hz": firsts[1],
         "first_twist_hz": firsts[2],
+        "sturm_count": run.eigen.sturm.0,
+        "sturm_found": run.eigen.sturm.1,
+        "sturm_passed": run.eigen.sturm_passed(),
+        "max_residual": run.eigen.max_residual,
         "assemble_s": run.assemble_s,
         "eigen_s": run.eigen_s,
     });
@@ -351,73 +367,31 @@ pub fn run(args: &GearboxArgs) -> Result<Outcome, CliError> {
     Ok(Outcome::Success)
 }
 
-/// Legacy VTK (ASCII unstructured grid) of the shells, beams and springs with one displacement
-/// field per mode (mass-normalised shapes).
+/// VTK of the modes through `output::vtk` (basic-frame translations per mode).
 fn vtk_modes(a: &crate::gear::gearbox::analysis::Assembled, run: &study::ModalRun) -> String {
-    use crate::model::ElementKind;
-    let model = &a.model;
-    let mut s = String::new();
-    let _ = writeln!(s, "# vtk DataFile Version 3.0");
-    let _ = writeln!(s, "gearfe gearbox modes (m; shapes mass-normalised)");
-    let _ = writeln!(s, "ASCII\nDATASET UNSTRUCTURED_GRID");
-    let _ = writeln!(s, "POINTS {} double", model.nodes.len());
-    for n in &model.nodes {
-        let _ = writeln!(s, "{} {} {}", n.x[0], n.x[1], n.x[2]);
-    }
-    let mut cells: Vec<(u8, Vec<usize>)> = Vec::new();
-    for e in &model.elements {
-        let ns: Vec<usize> = e.nodes().iter().map(|n| n.idx()).collect();
-        match &e.kind {
-            ElementKind::Shell { nodes, .. } => match nodes.len() {
-                3 => cells.push((5, ns)),
-                4 => cells.push((9, ns)),
-                8 => cells.push((23, ns)),
-                _ => {}
-            },
-            ElementKind::Bar { .. } | ElementKind::Spring { .. } | ElementKind::Genel { .. }
-                if ns.len() == 2 =>
-            {
-                cells.push((3, ns))
-            }
-            _ => {}
-        }
-    }
-    let size: usize = cells.iter().map(|c| c.1.len() + 1).sum();
-    let _ = writeln!(s, "CELLS {} {}", cells.len(), size);
-    for (_, ns) in &cells {
-        let _ = write!(s, "{}", ns.len());
-        for n in ns {
-            let _ = write!(s, " {n}");
-        }
-        s.push('\n');
-    }
-    let _ = writeln!(s, "CELL_TYPES {}", cells.len());
-    for (t, _) in &cells {
-        let _ = writeln!(s, "{t}");
-    }
-    let _ = writeln!(s, "POINT_DATA {}", model.nodes.len());
-    for (m, phi) in run.modes.iter().zip(&run.eigen.vectors) {
-        let u = a.dofs.expand_g(phi);
-        let _ = writeln!(
-            s,
-            "VECTORS mode{}_{:.1}Hz_{} double",
-            m.mode,
-            m.freq_hz,
-            m.class.name().replace(' ', "_")
-        );
-        for (i, node) in model.nodes.iter().enumerate() {
-            let ni = crate::ids::NodeIdx(i as u32);
-            let mut v = [0.0; 3];
-            for (c, vc) in v.iter_mut().enumerate() {
-                *vc = a.dofs.g_index(ni, c as u8).map_or(0.0, |g| u[g]);
-            }
-            // displacement components are in the grid's CD frame; VTK wants basic
-            if let Some(t) = node.frame {
-                let b = t * nalgebra::Vector3::new(v[0], v[1], v[2]);
-                v = [b[0], b[1], b[2]];
-            }
-            let _ = writeln!(s, "{:.6e} {:.6e} {:.6e}", v[0], v[1], v[2]);
-        }
-    }
-    s
+    let fields: Vec<(String, Vec<[f64; 3]>)> = run
+        .modes
+        .iter()
+        .zip(&run.eigen.vectors)
+        .map(|(m, phi)| {
+            let u = a.dofs.expand_g(phi);
+            (
+                format!(
+                    "mode{}_{:.1}Hz_{}",
+                    m.mode,
+                    m.freq_hz,
+                    m.class.name().replace(' ', "_")
+                ),
+                crate::output::vtk::basic_translations(&a.model, &a.dofs, &u),
+            )
+        })
+        .collect();
+    let pv: Vec<crate::output::vtk::PointVectors> = fields
+        .iter()
+        .map(|(name, v)| crate::output::vtk::PointVectors {
+            name: name.clone(),
+            values: v,
+        })
+        .collect();
+    crate::output::vtk::render(&a.model, "gearfe gearbox modes (m, mass-normalised)", &pv)
 }

@@ -1,15 +1,13 @@
 //! Analyses of a generated gearbox deck: assembly, normal modes, strain-energy classification
 //! and the bearing-support stiffness.
 //!
-//! Modes: shift-invert Lanczos with full M-reorthogonalisation on (K - sigma M)^-1 M, one
-//! Cholesky factorization (sigma < 0, so K - sigma M is positive definite even with rigid-body
-//! or mechanism modes). This is the gearbox's own small eigensolver, used until the SOL 103
-//! driver of `solvers` lands; it is checked against a dense solve in the tests.
+//! Modes come from `solvers::modes` (the SOL 103 solver), with its Sturm check.
 
 use super::generate::{GearboxDeck, Part};
 use crate::assembly::{self, ElemMatrix, Library, Pattern};
 use crate::model::{constraints, DofMap, Model};
 use crate::solvers::factor::SymmetricFactor;
+
 use std::collections::BTreeMap;
 
 /// A model assembled from deck text.
@@ -93,10 +91,6 @@ pub fn sym_matvec(p: &Pattern, vals: &[f64], x: &[f64]) -> Vec<f64> {
     y
 }
 
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| x * y).sum()
-}
-
 /// Eigenpairs: omega^2 ascending and M-orthonormal free-set vectors.
 #[derive(Clone, Debug)]
 pub struct EigenSolution {
@@ -104,106 +98,32 @@ pub struct EigenSolution {
     pub vectors: Vec<Vec<f64>>,
     /// Lanczos steps used.
     pub steps: usize,
+    /// Sturm check of the solver (eigenvalues below the upper bound counted by LDL^T inertia
+    /// vs found): (count, found).
+    pub sturm: (usize, usize),
+    /// Largest relative residual ||K x - lambda M x|| / ||K x||.
+    pub max_residual: f64,
 }
 
-/// The `nev` lowest eigenpairs of K x = omega^2 M x by shift-invert Lanczos.
-pub fn lanczos(a: &Assembled, nev: usize, shift: f64) -> Result<EigenSolution, AnalysisError> {
-    let n = a.pattern.n();
-    let nev = nev.min(n);
-    let shifted: Vec<f64> = a.k.iter().zip(&a.m).map(|(k, m)| k - shift * m).collect();
-    let fac = SymmetricFactor::new(&a.pattern, &shifted)
-        .map_err(|e| err(format!("K - sigma M factorization failed: {e}")))?;
-    let mut steps = (2 * nev + 20).max(nev + 30).min(n);
-    loop {
-        // Deterministic start vector with every component non-zero.
-        let mut q: Vec<f64> = (0..n)
-            .map(|i| 1.0 + 0.5 * ((i as f64 * 0.618_034).fract() - 0.5))
-            .collect();
-        let mut mq = sym_matvec(&a.pattern, &a.m, &q);
-        let nrm = dot(&q, &mq).sqrt();
-        if nrm.is_nan() || nrm <= 0.0 {
-            return Err(err("mass matrix is zero"));
-        }
-        q.iter_mut().for_each(|v| *v /= nrm);
-        mq.iter_mut().for_each(|v| *v /= nrm);
-        let mut qs: Vec<Vec<f64>> = vec![q];
-        let mut mqs: Vec<Vec<f64>> = vec![mq];
-        let mut alpha = Vec::new();
-        let mut beta: Vec<f64> = Vec::new();
-        let mut broke = false;
-        for j in 0..steps {
-            let mut w = fac.solve(&mqs[j]);
-            let aj = dot(&w, &mqs[j]);
-            alpha.push(aj);
-            // Full reorthogonalisation (twice is enough).
-            for _ in 0..2 {
-                for i in 0..=j {
-                    let c = dot(&w, &mqs[i]);
-                    w.iter_mut().zip(&qs[i]).for_each(|(x, y)| *x -= c * y);
-                }
-            }
-            let mw = sym_matvec(&a.pattern, &a.m, &w);
-            let b = dot(&w, &mw).max(0.0).sqrt();
-            if j + 1 == steps {
-                beta.push(b);
-                break;
-            }
-            if b < 1e-12 * aj.abs().max(1e-300) {
-                broke = true;
-                beta.push(0.0);
-                break;
-            }
-            beta.push(b);
-            qs.push(w.iter().map(|x| x / b).collect());
-            mqs.push(mw.iter().map(|x| x / b).collect());
-        }
-        let m = alpha.len();
-        let t = faer::Mat::<f64>::from_fn(m, m, |i, j| {
-            if i == j {
-                alpha[i]
-            } else if i == j + 1 {
-                beta[j]
-            } else if j == i + 1 {
-                beta[i]
-            } else {
-                0.0
-            }
-        });
-        let evd = t
-            .self_adjoint_eigen(faer::Side::Lower)
-            .map_err(|e| err(format!("tridiagonal eigenproblem failed: {e:?}")))?;
-        let theta: Vec<f64> = (0..m).map(|i| evd.S().column_vector()[i]).collect();
-        let u = evd.U();
-        // Largest theta = lowest omega^2 (theta = 1 / (omega^2 - shift)).
-        let mut order: Vec<usize> = (0..m).filter(|&i| theta[i] > 0.0).collect();
-        order.sort_by(|&x, &y| theta[y].total_cmp(&theta[x]));
-        let bm = *beta.last().unwrap_or(&0.0);
-        let converged = order
-            .iter()
-            .take(nev)
-            .all(|&i| (bm * u[(m - 1, i)]).abs() <= 1e-9 * theta[i].abs());
-        if (converged && order.len() >= nev) || broke || steps >= n {
-            let take: Vec<usize> = order.into_iter().take(nev).collect();
-            let omega2 = take.iter().map(|&i| shift + 1.0 / theta[i]).collect();
-            let vectors = take
-                .iter()
-                .map(|&i| {
-                    let mut v = vec![0.0; n];
-                    for (k, qk) in qs.iter().enumerate() {
-                        let c = u[(k, i)];
-                        v.iter_mut().zip(qk).for_each(|(x, y)| *x += c * y);
-                    }
-                    v
-                })
-                .collect();
-            return Ok(EigenSolution {
-                omega2,
-                vectors,
-                steps: m,
-            });
-        }
-        steps = (steps + nev + 20).min(n);
+impl EigenSolution {
+    pub fn sturm_passed(&self) -> bool {
+        self.sturm.0 == self.sturm.1
     }
+}
+
+/// The `nev` lowest eigenpairs of K x = omega^2 M x (`solvers::modes`: shift-invert block
+/// Lanczos with the LDL^T Sturm check).
+pub fn eigen(a: &Assembled, nev: usize) -> Result<EigenSolution, AnalysisError> {
+    let req = crate::solvers::modes::ModeRequest::lowest(nev.min(a.pattern.n()));
+    let m = crate::solvers::modes::solve(&a.pattern, &a.k, &a.m, &req)
+        .map_err(|e| err(format!("normal modes failed: {e}")))?;
+    Ok(EigenSolution {
+        omega2: m.eigenvalues.clone(),
+        vectors: (0..m.len()).map(|i| m.shape(i)).collect(),
+        steps: m.stats.steps,
+        sturm: (m.sturm.count, m.sturm.found),
+        max_residual: m.residuals.iter().fold(0.0f64, |x, r| x.max(*r)),
+    })
 }
 
 /// Mode class by strain energy (and, for the casing, by how the energy is spread).
@@ -305,9 +225,7 @@ pub fn modes(
     deck: &GearboxDeck,
     nev: usize,
 ) -> Result<(Vec<GearboxMode>, EigenSolution), AnalysisError> {
-    // Shift below the lowest mount mode, so K - sigma M is well conditioned.
-    let shift = -(2.0 * std::f64::consts::PI * 5.0f64).powi(2);
-    let sol = lanczos(a, nev, shift)?;
+    let sol = eigen(a, nev)?;
     let set = elem_set(a, deck)?;
     let side_nodes: Vec<(usize, f64)> = a
         .model

@@ -681,7 +681,6 @@ pub fn solve(
         // Completeness.
         let mut sorted: Vec<f64> = values.clone();
         sorted.sort_by(f64::total_cmp);
-        let debug = std::env::var_os("GEARFE_LANCZOS_DEBUG").is_some();
         if let Some(rc) = range_count {
             let found = sorted.iter().filter(|l| **l >= lo && **l <= hi).count();
             sturm.count = rc;
@@ -715,13 +714,6 @@ pub fn solve(
                     break;
                 }
             }
-        }
-        if debug {
-            eprintln!(
-                "lanczos round {round}: sigma {sigma:e}, max_dim {max_dim}, found {} {:?}, next {next:?}, sturm {sturm:?}",
-                sorted.len(),
-                sorted
-            );
         }
         if round + 1 == params.max_shifts {
             break;

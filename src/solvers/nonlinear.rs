@@ -222,25 +222,6 @@ fn is_gap(e: &crate::model::Element) -> bool {
     matches!(e.kind, ElementKind::Gap { .. })
 }
 
-/// y = K x for the symmetric matrix stored as the lower triangle of `p`.
-fn sym_matvec(p: &Pattern, vals: &[f64], x: &[f64], y: &mut [f64]) {
-    y.iter_mut().for_each(|v| *v = 0.0);
-    let (cp, ri) = (p.col_ptr(), p.row_idx());
-    for j in 0..p.n() {
-        let xj = x[j];
-        let mut acc = 0.0;
-        for k in cp[j]..cp[j + 1] {
-            let i = ri[k];
-            let v = vals[k];
-            y[i] += v * xj;
-            if i != j {
-                acc += v * x[i];
-            }
-        }
-        y[j] += acc;
-    }
-}
-
 fn norm(v: &[f64]) -> f64 {
     v.iter().map(|x| x * x).sum::<f64>().sqrt()
 }
@@ -586,7 +567,11 @@ impl Stepper<'_> {
             self.timing.iterations += 1;
             let ev = eval_gaps(self.gaps, &self.sys.slots, &u_g, committed)
                 .map_err(|(i, e)| Failure::Element(i, e))?;
-            sym_matvec(&self.sys.pattern, &self.sys.k_lin, &u_f, &mut ku);
+            super::lanczos::SymCsc {
+                pattern: &self.sys.pattern,
+                values: &self.sys.k_lin,
+            }
+            .mul_vec(&u_f, &mut ku);
             let mut fgap = vec![0.0; nf];
             for (s, f) in self.sys.slots.iter().zip(&ev.f) {
                 for a in 0..6 {

@@ -71,23 +71,14 @@ pub fn assemble(name: &str, text: &str) -> Result<Assembled, AnalysisError> {
     })
 }
 
-/// y = A x for a symmetric matrix stored as its lower triangle on `p`.
+/// y = A x for a symmetric matrix stored as its lower triangle on `p` (the solvers' product).
 pub fn sym_matvec(p: &Pattern, vals: &[f64], x: &[f64]) -> Vec<f64> {
     let mut y = vec![0.0; p.n()];
-    let (cp, ri) = (p.col_ptr(), p.row_idx());
-    for j in 0..p.n() {
-        let xj = x[j];
-        let mut acc = 0.0;
-        for k in cp[j]..cp[j + 1] {
-            let i = ri[k];
-            let v = vals[k];
-            y[i] += v * xj;
-            if i != j {
-                acc += v * x[i];
-            }
-        }
-        y[j] += acc;
+    crate::solvers::lanczos::SymCsc {
+        pattern: p,
+        values: vals,
     }
+    .mul_vec(x, &mut y);
     y
 }
 

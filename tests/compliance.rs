@@ -1,4 +1,4 @@
-//! Tooth compliance from FE (issue 10): C_B from the 3D single tooth + rim sector, C_c from
+//! Tooth compliance from FE (issue 10): C_B from the 3D single tooth + rim (full ring), C_c from
 //! the 2D plane-strain contact models, the tooth-compliance/1 file read back by the static TE
 //! solver. Coarse meshes (refine 1, the thesis' 35 points) keep every test to seconds; the
 //! refinement study is `#[ignore]`d (run it with `--ignored`; its table is in
@@ -347,9 +347,9 @@ fn ste_reads_fe_files_steel_and_nylon_mean_stiffness_vs_iso_c_gamma() {
     // dF/d delta within the theoretical path (the STE has no extended contact, ISO's eps_alpha
     // is the theoretical one, so both sides count the same pairs).
     let dir = tmp("ste");
-    // Steel at the rig's 30 N m, C_c at 70 N m: -6.0 % with the rig's flank errors (4/3 um
-    // slope, 2 um fullness: comparable with the 1.5 um mean deflection, so double contact is partly
-    // lost), +12.6 % with ideal flanks.
+    // Steel at the rig's 30 N m, C_c at 70 N m (full-ring body): -13.4 % with the rig's flank
+    // errors (4/3 um slope, 2 um fullness: comparable with the ~1.6 um mean deflection, so
+    // double contact is partly lost), +2.0 % with ideal flanks.
     let (rs, run_s) = steel_run();
     let ps = dir.join("steel.json");
     run_s.file.write(&ps).unwrap();
@@ -375,13 +375,13 @@ fn ste_reads_fe_files_steel_and_nylon_mean_stiffness_vs_iso_c_gamma() {
     assert!((ks_err - 1.0).abs() < 0.25, "steel {ks_err:.4}");
     assert!((ks_ideal - 1.0).abs() < 0.25, "steel ideal {ks_ideal:.4}");
 
-    // Nylon at the rig's 40 N m, C_c at 70 N m: +35.0 % -- misses 25 %, and not by a modelling
-    // error: ISO scales c' linearly with E, which is exact only between elastically similar
-    // states (same w / E' and nu). The Hertz part is not: a ~ sqrt(w R / E*), so at the same
-    // torque nylon's E'-normalised flattening ln(2 h / a) is about half of steel's, and nu
-    // 0.35 vs 0.3 adds 3.7 % to E'. Like with like: the nylon pair at the similar load
-    // (torques x E'_nylon / E'_steel = 0.01575, i.e. C_c at 1.10 N m, STE at 0.47 N m, same
-    // flank errors in um) must then match ISO as steel does.
+    // Nylon at the rig's 40 N m, C_c at 70 N m: +19.4 % (the Done-when item). Above steel's
+    // +2.0 % (ideal) because ISO scales c' linearly with E, which is exact only between
+    // elastically similar states (same w / E' and nu), and the Hertz part is not: a ~ sqrt(w R
+    // / E*), so at the same torque nylon's E'-normalised flattening ln(2 h / a) is about half
+    // of steel's, and nu 0.35 vs 0.3 adds 3.7 % to E'. Like with like: the nylon pair at the
+    // similar load (torques x E'_nylon / E'_steel = 0.01575, i.e. C_c at 1.10 N m, STE at
+    // 0.47 N m, same flank errors in um) must then match ISO as steel does.
     let rn = rig("thesis-nylon-32-32.toml");
     let mn = &rn.pinion_material;
     let run_n = pinion_run(&rn);
@@ -401,8 +401,12 @@ fn ste_reads_fe_files_steel_and_nylon_mean_stiffness_vs_iso_c_gamma() {
     eprintln!(
         "nylon / ISO: operating {kn_op:.4}; similar load: errors {kn_err:.4}, ideal {kn_ideal:.4}"
     );
-    // Similar load: within 25 % of ISO (measured -4.1 % / +14.6 %), and within 4 % of steel's
-    // ratios (the 3D body is not plane strain, so nu 0.35 vs 0.3 leaves ~2 %).
+    assert!(
+        (kn_op - 1.0).abs() < 0.25,
+        "nylon at the rig's 40 N m {kn_op:.4}"
+    );
+    // Similar load: within 25 % of ISO, and within 4 % of steel's ratios (the 3D body is not
+    // plane strain, so nu 0.35 vs 0.3 leaves ~2 %).
     assert!(
         (kn_err - 1.0).abs() < 0.25,
         "nylon, similar load {kn_err:.4}"
@@ -433,22 +437,17 @@ fn ste_reads_fe_files_steel_and_nylon_mean_stiffness_vs_iso_c_gamma() {
         (measured / predicted - 1.0).abs() < 0.05,
         "{measured:.4} vs {predicted:.4}"
     );
-    assert!(
-        kn_op > 1.25,
-        "nylon at 40 N m {kn_op:.4}: the documented miss changed"
-    );
     // Mirror: the STEEL pair in nylon's operating state (all torques / k: C_c at 4444 N m,
     // STE at 2540 N m, line load 2335 N/mm, Hertz p0 3.1 GPa) reads as far above ISO as nylon
-    // does (measured +33.2 % vs nylon +35.0 %, the rest is nu). A consistency check of
-    // elastic similarity (true by construction in a linear-elastic model, so it checks the
-    // pipeline's scaling: separate FE runs, files, STE), showing the +35 % comes with the state
-    // w / E', which E-scaled ISO's constant c' ignores.
+    // does (the rest is nu). A consistency check of elastic similarity (true by construction
+    // in a linear-elastic model, so it checks the pipeline's scaling: separate FE runs, files,
+    // STE), showing that nylon's excess over steel comes with the state w / E', which
+    // E-scaled ISO's constant c' ignores.
     let w_mirror = fe::design_line_load(&rs.geometry, DESIGN_TORQUE_NM / k);
     let pm = dir.join("steel-at-nylon-state.json");
     with_contact_at(rs, run_s, w_mirror, "steel-at-nylon-state", &pm);
     let ks_m = ste_mean_stiffness(rs, &pm, rn.torque_nm() / k, true) / iso_s;
     eprintln!("steel at nylon's 40 N m state / ISO: {ks_m:.4} (nylon {kn_op:.4})");
-    assert!(ks_m > 1.25, "steel at the nylon state {ks_m:.4}");
     assert!((ks_m / kn_op - 1.0).abs() < 0.04, "{ks_m:.4} vs {kn_op:.4}");
     // Plane-strain scaling of the body part: E' C_B equal for steel and nylon (the 3D model
     // is not exactly plane strain, so a small Poisson effect remains).
@@ -458,12 +457,55 @@ fn ste_reads_fe_files_steel_and_nylon_mean_stiffness_vs_iso_c_gamma() {
 }
 
 #[test]
-#[ignore = "refinement study (minutes, 4.7 GB: refine 3 has 344k dofs); table in docs/VERIFICATION.md"]
+fn body_compliance_of_a_rim_sector_converges_to_the_full_ring() {
+    // The rim model: a sector of plain rim with roller cut faces (no circumferential motion)
+    // holds the rim back, so the body compliance grows with the sector and only converges as
+    // the sector closes into the ring (measured, pitch-point line load, refine 1: +-7 pi/z
+    // -14.8 %, +-17 pi/z -2.0 %, +-25 pi/z -0.4 % below the closed ring, 2.5865e-11 m^2/N).
+    // The default is the ring (no cut faces, no BC choice). Compliance ordering is the check:
+    // a roller sector is the ring with extra constraints, so it can only be stiffer.
+    let r = rig("thesis-steel-32-32.toml");
+    let body = |extra: f64| {
+        let spec = FeSpec {
+            rim_extra_pitches: extra,
+            ..FeSpec::default()
+        };
+        fe::body_compliance(
+            &r.geometry,
+            Wheel::Pinion,
+            &r.pinion_material,
+            &spec,
+            "rim",
+            &|_| {},
+        )
+        .unwrap()
+        .line_load_compliance(2)
+    };
+    let ring = body(f64::INFINITY);
+    let (s3, s8, s12) = (body(3.0), body(8.0), body(12.0));
+    eprintln!(
+        "rim sector / ring: 3 {:.4}, 8 {:.4}, 12 {:.4}",
+        s3 / ring,
+        s8 / ring,
+        s12 / ring
+    );
+    assert!(s3 < s8 && s8 < s12 && s12 < ring);
+    assert!(s3 / ring < 0.90, "3 pitches {:.4}", s3 / ring);
+    assert!(
+        (s12 / ring - 1.0).abs() < 0.01,
+        "12 pitches {:.4}",
+        s12 / ring
+    );
+}
+
+#[test]
+#[ignore = "refinement study (~2 min release, 6.4 GB: refine 3 has 406k dofs); table in docs/VERIFICATION.md"]
 fn c_b_converges_to_1pct_under_refinement() {
-    // Fig. 3.3 analogue, measured with `gearfe compliance --refine N` (same code path):
-    // refine 1 (7504 elements) -> 2 (38 752) -> 3 (109 872): pitch-point line-load body
-    // compliance 2.2031e-11 -> 2.2503e-11 -> 2.2602e-11 m^2/N (+2.1 %, +0.44 %), mid-face
-    // diagonal +0.30 %, +0.08 %. Asserted: refine 2 -> 3 below 1 %.
+    // Fig. 3.3 analogue, measured with `gearfe compliance --convergence 3` (same code path,
+    // full-ring rim): refine 1 (10 052 elements) -> 2 (48 160) -> 3 (130 452): pitch-point
+    // line-load body compliance 2.5865e-11 -> 2.6336e-11 -> 2.6435e-11 m^2/N (+1.8 %,
+    // +0.38 %), mid-face diagonal +0.27 %, +0.07 %, mean |C_B| +1.9 %, +0.35 %. Asserted:
+    // refine 2 -> 3 below 1 %.
     let r = rig("thesis-steel-32-32.toml");
     let rows = fe::convergence(&r, Wheel::Pinion, &FeSpec::default(), &[1, 2, 3], &|_| {}).unwrap();
     for row in &rows {
@@ -549,7 +591,7 @@ fn load_normal_is_tangent_to_the_base_circle() {
 #[test]
 fn section_mesh_area_equals_tooth_plus_rim_sector() {
     // Area of the section mesh vs the integral of 2 psi(R) R dR over the tooth plus the rim
-    // sector (closed form), to 0.5 %.
+    // sector, the side blocks or the full annulus (closed forms), to 0.5 %.
     let w = thesis_wheel();
     let p = ToothProfile::new(&w, 0.38).unwrap();
     let spec = SectionSpec {
@@ -590,6 +632,46 @@ fn section_mesh_area_equals_tooth_plus_rim_sector() {
     .unwrap();
     let extra = 2.0 * 2.0 * PI / 32.0 * 0.5 * (rf * rf - (rf - spec.rim_depth_m).powi(2));
     assert!(((wide.area() - a - extra) / extra).abs() < 5e-3);
+    // The full ring: tooth + the whole annulus, no cut faces, and the two sides closed at the
+    // back of the gear (no two nodes at the same place, every node in an element).
+    let ring = Section::build(
+        &p,
+        &SectionSpec {
+            rim_extra_pitches: f64::INFINITY,
+            ..spec.clone()
+        },
+    )
+    .unwrap();
+    // Far from the tooth the rim columns grow to one pitch, whose chords cut the circle: the
+    // polygon lacks (2 pi / z)^2 / 6 = 0.64 % of those columns' area.
+    let annulus = PI * (rf * rf - (rf - spec.rim_depth_m).powi(2));
+    assert!(
+        ((ring.area() - annulus - tooth) / (annulus + tooth)).abs() < 1e-2,
+        "{} {annulus} {tooth}",
+        ring.area()
+    );
+    assert!(ring.cut.is_empty());
+    let mut keys: Vec<(i64, i64)> = ring
+        .nodes
+        .iter()
+        .map(|q| ((q[0] * 1e9).round() as i64, (q[1] * 1e9).round() as i64))
+        .collect();
+    keys.sort_unstable();
+    let n_nodes = keys.len();
+    keys.dedup();
+    assert_eq!(
+        keys.len(),
+        n_nodes,
+        "coincident nodes: the ring is not closed"
+    );
+    let mut used = vec![false; n_nodes];
+    for q in &ring.quads {
+        q.iter().for_each(|&k| used[k] = true);
+    }
+    for t in &ring.tris {
+        t.iter().for_each(|&k| used[k] = true);
+    }
+    assert!(used.iter().all(|&u| u));
     let f = Section::build(
         &p,
         &SectionSpec {

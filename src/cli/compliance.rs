@@ -1,5 +1,5 @@
 //! `gearfe compliance RIG.toml`: tooth compliance from FE (thesis ch. 3). Builds the 3D single
-//! tooth + rim sector model of each distinct wheel (C_B, one factorization, parallel solves),
+//! tooth + rim model (full ring by default) of each distinct wheel (C_B, one factorization, parallel solves),
 //! the 2D plane-strain contact models along the profile (C_c at the design load), writes
 //! `tooth-compliance/1` files, the decks and meshes, a summary against ISO 6336 / Weber /
 //! Hertz formulas, figures, optionally a mesh-convergence study and a static-TE comparison
@@ -40,15 +40,17 @@ pub struct ComplianceArgs {
     /// Contact positions along the profile (default: the profile count of --points).
     #[arg(long)]
     pub contact_points: Option<usize>,
-    /// Cut-face boundary condition of the rim sector: roller, clamped or free.
+    /// Cut-face boundary condition of a rim sector (with --rim-extra-pitches below the full
+    /// ring): roller, clamped or free.
     #[arg(long, default_value = "roller")]
     pub bc: String,
     /// Rim depth below the root circle [m] (default: down to the gear data's bore radius).
     #[arg(long)]
     pub rim_depth_m: Option<f64>,
-    /// Plain rim on each side of the tooth's pitch sector, in pitches (0 = +-pi/z sector).
-    #[arg(long, default_value_t = 3.0)]
-    pub rim_extra_pitches: f64,
+    /// Plain rim on each side of the tooth's pitch sector, in pitches (0 = +-pi/z sector;
+    /// default and from (z - 1)/2 up: the closed full ring, no cut faces).
+    #[arg(long)]
+    pub rim_extra_pitches: Option<f64>,
     /// Rack tip radius / module (default 0.38, ISO 53 profile A).
     #[arg(long)]
     pub rack_tip_radius_coeff: Option<f64>,
@@ -129,7 +131,15 @@ pub fn run(args: &ComplianceArgs) -> Result<Outcome, CliError> {
             .unwrap_or(crate::gear::tooth::DEFAULT_RACK_TIP_RADIUS_COEFF),
         rim_depth_m: args.rim_depth_m,
         bc,
-        rim_extra_pitches: args.rim_extra_pitches,
+        rim_extra_pitches: match args.rim_extra_pitches {
+            None => f64::INFINITY,
+            Some(p) if p.is_finite() && p >= 0.0 => p,
+            Some(p) => {
+                return Err(err(format!(
+                    "--rim-extra-pitches {p}: expected a number >= 0 (pitches each side)"
+                )))
+            }
+        },
         use_symmetry: !args.no_symmetry,
     };
     let torque = args

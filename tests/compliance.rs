@@ -499,6 +499,64 @@ fn body_compliance_of_a_rim_sector_converges_to_the_full_ring() {
 }
 
 #[test]
+fn neighbour_teeth_stiffen_the_rim_and_share_its_rotation() {
+    // With the unloaded neighbours meshed (one each side), the loaded tooth's own body
+    // compliance drops a little (the neighbours' roots stiffen the rim: measured -1.7 % at the
+    // pitch point; -2.0 / -2.1 % with 2 / 3 each side), and the neighbours move with the rim:
+    // under a pitch-point line load, 33 % of the loaded tooth's own body deflection (25 % at
+    // +-2 pitches, 20 % at +-3), almost the same at every profile position of the neighbour
+    // (7.1-8.9e-12 m^2/N over its profile, whatever the load position), i.e. a rotation of the
+    // rim about the bore rather than a bending of the neighbour. Reciprocity (Maxwell-Betti,
+    // with B not A so only near) and the rotational symmetry of the ring give
+    // C(+1)[i][j] ~ C(-1)[j][i].
+    let r = rig("thesis-steel-32-32.toml");
+    let body = |nb: usize| {
+        let spec = FeSpec {
+            neighbour_teeth: nb,
+            ..FeSpec::default()
+        };
+        fe::body_compliance(
+            &r.geometry,
+            Wheel::Pinion,
+            &r.pinion_material,
+            &spec,
+            "nb",
+            &|_| {},
+        )
+        .unwrap()
+    };
+    let (b0, b1) = (body(0), body(1));
+    assert!(b0.cross.is_empty());
+    let own0 = b0.line_load_compliance(2);
+    let own = b1.line_load_compliance(2);
+    eprintln!("own body with / without neighbours {:.4}", own / own0);
+    assert!(own < own0 && own / own0 > 0.95);
+    let np = b1.deck.n_profile;
+    for off in [-1, 1] {
+        let c = b1.cross_line_load(off, 2, 2).unwrap();
+        eprintln!("neighbour {off:+}: {:.4} of the own deflection", c / own);
+        assert!(c / own > 0.25 && c / own < 0.40, "{off}: {:.4}", c / own);
+        // Flat over the neighbour's profile: a rim rotation, not a bending.
+        let row: Vec<f64> = (0..np)
+            .map(|a| b1.cross_line_load(off, a, 2).unwrap())
+            .collect();
+        let (lo, hi) = row
+            .iter()
+            .fold((f64::INFINITY, 0.0f64), |(l, h), &v| (l.min(v), h.max(v)));
+        assert!(hi / lo < 1.15, "{row:?}");
+    }
+    for i in 0..np {
+        for j in 0..np {
+            let (p, m) = (
+                b1.cross_line_load(1, i, j).unwrap(),
+                b1.cross_line_load(-1, j, i).unwrap(),
+            );
+            assert!((p / m - 1.0).abs() < 0.05, "{i} {j}: {p:.4e} {m:.4e}");
+        }
+    }
+}
+
+#[test]
 #[ignore = "refinement study (~2 min release, 6.4 GB: refine 3 has 406k dofs); table in docs/VERIFICATION.md"]
 fn c_b_converges_to_1pct_under_refinement() {
     // Fig. 3.3 analogue, measured with `gearfe compliance --convergence 3` (same code path,
@@ -600,6 +658,7 @@ fn section_mesh_area_equals_tooth_plus_rim_sector() {
         rim_first_step_m: None,
         rim_ratio: 1.3,
         rim_extra_pitches: 0.0,
+        neighbour_teeth: 0,
         rim_depth_m: 3.0 * w.module_m,
         key_radii_m: vec![w.pitch_radius_m],
         focus: None,
@@ -672,6 +731,38 @@ fn section_mesh_area_equals_tooth_plus_rim_sector() {
         t.iter().for_each(|&k| used[k] = true);
     }
     assert!(used.iter().all(|&u| u));
+    // Two neighbour teeth each side: the same ring plus four more teeth, still closed.
+    let nb = Section::build(
+        &p,
+        &SectionSpec {
+            rim_extra_pitches: f64::INFINITY,
+            neighbour_teeth: 2,
+            ..spec.clone()
+        },
+    )
+    .unwrap();
+    assert_eq!(nb.neighbours.len(), 4);
+    let a_nb = nb.area();
+    assert!(
+        ((a_nb - annulus - 5.0 * tooth) / (annulus + 5.0 * tooth)).abs() < 1e-2,
+        "{a_nb}"
+    );
+    let mut keys: Vec<(i64, i64)> = nb
+        .nodes
+        .iter()
+        .map(|q| ((q[0] * 1e9).round() as i64, (q[1] * 1e9).round() as i64))
+        .collect();
+    keys.sort_unstable();
+    let n_nodes = keys.len();
+    keys.dedup();
+    assert_eq!(keys.len(), n_nodes, "coincident nodes between the copies");
+    // A copy's flank node sits where the tooth's rotated by its pitch offset does.
+    let (off, map) = &nb.neighbours[1];
+    let fl = nb.flank[3].1;
+    let d = *off as f64 * 2.0 * PI / 32.0;
+    let (q0, q1) = (nb.nodes[fl], nb.nodes[map[fl]]);
+    assert!((q1[0] - (q0[0] * d.cos() + q0[1] * d.sin())).abs() < 1e-12);
+    assert!((q1[1] - (q0[1] * d.cos() - q0[0] * d.sin())).abs() < 1e-12);
     let f = Section::build(
         &p,
         &SectionSpec {

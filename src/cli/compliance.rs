@@ -51,6 +51,10 @@ pub struct ComplianceArgs {
     /// default and from (z - 1)/2 up: the closed full ring, no cut faces).
     #[arg(long)]
     pub rim_extra_pitches: Option<f64>,
+    /// Unloaded neighbour teeth meshed on each side of the 3D tooth; the summary then gives
+    /// their deflection under this tooth's loads (the rim coupling between tooth pairs).
+    #[arg(long, default_value_t = 0)]
+    pub neighbour_teeth: usize,
     /// Rack tip radius / module (default 0.38, ISO 53 profile A).
     #[arg(long)]
     pub rack_tip_radius_coeff: Option<f64>,
@@ -140,6 +144,7 @@ pub fn run(args: &ComplianceArgs) -> Result<Outcome, CliError> {
                 )))
             }
         },
+        neighbour_teeth: args.neighbour_teeth,
         use_symmetry: !args.no_symmetry,
     };
     let torque = args
@@ -208,10 +213,10 @@ pub fn run(args: &ComplianceArgs) -> Result<Outcome, CliError> {
     let mut text = String::new();
     let _ = writeln!(
         text,
-        "gearfe compliance {}: {np}x{nf} points, refine {}, cut faces {}, design torque {torque} N m",
+        "gearfe compliance {}: {np}x{nf} points, refine {}, rim {}, design torque {torque} N m",
         args.input.display(),
         args.refine,
-        bc.as_str()
+        spec.rim_label(&rig.geometry.pinion)
     );
     let mut summary = serde_json::Map::new();
     for run in &runs {
@@ -248,6 +253,29 @@ pub fn run(args: &ComplianceArgs) -> Result<Outcome, CliError> {
             ps.weber_contact_m2_per_n,
             100.0 * (ps.fe_contact_m2_per_n / ps.weber_contact_m2_per_n - 1.0),
         );
+        let b = &run.body;
+        let np = b.deck.n_profile;
+        for (off, _) in &b.cross {
+            // Line-load coupling over the profile positions, as a fraction of this tooth's
+            // own body compliance at the load position.
+            let rows: Vec<String> = (0..np)
+                .map(|a| {
+                    let own = b.line_load_compliance(a);
+                    let v: Vec<String> = (0..np)
+                        .map(|r| {
+                            let c = b.cross_line_load(*off, r, a).unwrap_or(f64::NAN);
+                            format!("{:.1}", 100.0 * c / own)
+                        })
+                        .collect();
+                    v.join(" ")
+                })
+                .collect();
+            let _ = writeln!(
+                text,
+                "  neighbour {off:+}: deflection of its profile positions (root -> tip) under a line load at each of this tooth's, % of this tooth's own body deflection: {}",
+                rows.join(" | ")
+            );
+        }
         let _ = writeln!(
             text,
             "  single-pair stiffness: FE {:.2} N/(mm um), Weber-type {:.2} ({:+.1} %), ISO c' {:.2} ({:+.1} %), ISO c'_th {:.2} ({:+.1} %); local/body {:.1} %",
@@ -272,10 +300,34 @@ pub fn run(args: &ComplianceArgs) -> Result<Outcome, CliError> {
                 row[0], row[1], row[8], row[2], row[3], row[9], row[4], row[5], row[6], row[7]
             );
         }
+        // Line-load quantities by profile position (root -> tip), for users' own load-sharing
+        // checks: this tooth's body and contact compliance and, with --neighbour-teeth, each
+        // neighbour's [response position][load position] coupling.
+        let coupling: serde_json::Map<String, serde_json::Value> = b
+            .cross
+            .iter()
+            .map(|(off, _)| {
+                let m: Vec<Vec<f64>> = (0..np)
+                    .map(|r| {
+                        (0..np)
+                            .map(|a| b.cross_line_load(*off, r, a).unwrap_or(f64::NAN))
+                            .collect()
+                    })
+                    .collect();
+                (format!("{off:+}"), serde_json::json!(m))
+            })
+            .collect();
         summary.insert(
             run.wheel.as_str().into(),
             serde_json::json!({"pitch": ps, "body_stats": st, "contact_stats": cs,
-                "seconds": run.seconds}),
+                "seconds": run.seconds,
+                "line_load": {
+                    "roll_angle_deg": (0..np).map(|a| b.deck.points[a * b.deck.n_face].roll_angle_deg).collect::<Vec<_>>(),
+                    "body_m2_per_n": (0..np).map(|a| b.line_load_compliance(a)).collect::<Vec<_>>(),
+                    "contact_roll_angle_deg": &run.contact.roll_angle_deg,
+                    "contact_m2_per_n": &run.contact.compliance_m2_per_n,
+                    "neighbour_coupling_m2_per_n": coupling,
+                }}),
         );
         if !args.no_plots {
             contact_plot(

@@ -102,6 +102,9 @@ pub struct FeSpec {
     /// ring (no cut faces, so `bc` does not apply), where the body compliance is converged:
     /// a sector with roller cut faces stiffens the rim (-15 % at +-7 pi/z, docs/COMPLIANCE.md).
     pub rim_extra_pitches: f64,
+    /// Unloaded neighbour teeth meshed on each side of the 3D tooth (the 2D contact models
+    /// have none); they give `BodyResult::cross`.
+    pub neighbour_teeth: usize,
     /// Solve only half the face loads and mirror (exact for the symmetric mesh).
     pub use_symmetry: bool,
 }
@@ -116,6 +119,7 @@ impl Default for FeSpec {
             rim_depth_m: None,
             bc: CutFaceBc::Roller,
             rim_extra_pitches: f64::INFINITY,
+            neighbour_teeth: 0,
             use_symmetry: true,
         }
     }
@@ -130,6 +134,7 @@ impl FeSpec {
             rim_first_step_m: None,
             rim_ratio: 1.0 + 0.3 / f as f64,
             rim_extra_pitches: self.rim_extra_pitches,
+            neighbour_teeth: self.neighbour_teeth,
             rim_depth_m: self.rim_depth(w),
             key_radii_m: keys,
             focus: None,
@@ -141,13 +146,26 @@ impl FeSpec {
     }
     /// The rim model in words, for deck headers.
     pub fn rim_label(&self, w: &WheelGeometry) -> String {
-        if self.full_ring(w) {
-            "full ring (plain rim in place of the other teeth, no cut faces)".into()
-        } else {
+        let nb = if self.neighbour_teeth > 0 {
             format!(
-                "sector +-{} pi/z, cut faces {}",
+                ", {} unloaded neighbour teeth each side",
+                self.neighbour_teeth
+            )
+        } else {
+            String::new()
+        };
+        if self.full_ring(w) {
+            format!("full ring (plain rim in place of the other teeth{nb}, no cut faces)")
+        } else {
+            let bc = match self.bc {
+                CutFaceBc::Roller => {
+                    "roller (CD 1 = CORD2C about z, component 2 = theta)".to_string()
+                }
+                other => other.as_str().to_string(),
+            };
+            format!(
+                "sector +-{} pi/z{nb}, cut faces {bc}",
                 1.0 + 2.0 * self.rim_extra_pitches,
-                self.bc.as_str()
             )
         }
     }
@@ -283,7 +301,7 @@ pub fn tooth_deck(
          x = {}, h_a = {} m, h_f = {} m, rack tip radius {} m; rim depth {} mm.\n\
          Tooth centre line on +y, loaded flank on x > 0, face along z (z = 0 at the face middle).\n\
          {} CHEXA + {} CPENTA = {n_el} elements, {} grids.\n\
-         BCs: SPC 1 = inner rim arc T1-T3; rim {} (roller: CD 1 = CORD2C about z, component 2 = theta).\n\
+         BCs: SPC 1 = inner rim arc T1-T3; rim {}.\n\
          Subcase k = unit normal force (1 N along the line of action, into the tooth) at load point k.",
         w.teeth,
         w.module_m * MM,
@@ -590,6 +608,11 @@ pub struct BodyResult {
     pub deck: ToothDeck,
     /// Row-major n x n [m/N].
     pub c: Vec<f64>,
+    /// Neighbour teeth (`FeSpec::neighbour_teeth`): (offset in pitches, row-major n x n):
+    /// row i = displacement of the neighbour's point B_i along its own load normal, column
+    /// j = unit load at this tooth's point j [m/N]. The coupling through the rim that
+    /// independent tooth pairs (thesis eq. 3.1) leave out.
+    pub cross: Vec<(i32, Vec<f64>)>,
     pub stats: FeStats,
 }
 
@@ -613,6 +636,22 @@ impl BodyResult {
             }
         }
         s
+    }
+    /// Line-load coupling to neighbour `offset` [m^2/N]: face-averaged deflection of its
+    /// profile position `a_resp` under a uniform line load at this tooth's position `a_load`
+    /// (None without that neighbour).
+    pub fn cross_line_load(&self, offset: i32, a_resp: usize, a_load: usize) -> Option<f64> {
+        let c = &self.cross.iter().find(|(o, _)| *o == offset)?.1;
+        let (n, nf) = (self.n(), self.deck.n_face);
+        let b = self.deck.profile.wheel.face_width_m;
+        let trib = b / nf as f64;
+        let mut s = 0.0;
+        for fi in 0..nf {
+            for fj in 0..nf {
+                s += c[(a_resp * nf + fi) * n + a_load * nf + fj] * trib * (trib / b);
+            }
+        }
+        Some(s)
     }
 }
 
@@ -673,18 +712,53 @@ pub fn body_compliance(
         }
         d / MM // mm/N -> m/N
     };
+    // The same at a neighbour tooth: its B_i is the copy of B_i, its normal the rotated one.
+    let n2 = deck.section.nodes.len() as u32;
+    let half_pitch = PI / deck.profile.wheel.teeth as f64;
+    let resp_nb = |u: &[f64], i: usize, mirror: bool, off: i32, map: &[usize]| -> f64 {
+        let pi = &deck.points[i];
+        let ii = if mirror {
+            pi.profile * nf + (nf - 1 - pi.strip)
+        } else {
+            i
+        };
+        let d = off as f64 * 2.0 * half_pitch;
+        let nrm = [
+            pi.normal[0] * d.cos() + pi.normal[1] * d.sin(),
+            pi.normal[1] * d.cos() - pi.normal[0] * d.sin(),
+        ];
+        let mut s = 0.0;
+        for &(gb, wt) in &deck.points[ii].grid_b {
+            let (layer, node) = ((gb - 1) / n2, (gb - 1) % n2);
+            let v = sys.uxy(u, layer * n2 + map[node as usize] as u32 + 1);
+            s += wt * (v[0] * nrm[0] + v[1] * nrm[1]);
+        }
+        s / MM
+    };
+    let mut cross: Vec<(i32, Vec<f64>)> = deck
+        .section
+        .neighbours
+        .iter()
+        .map(|(o, _)| (*o, vec![0.0; n * n]))
+        .collect();
     for (k, &j) in which.iter().enumerate() {
         let u = &sols[k];
         let pj = &deck.points[j];
+        let jm = pj.profile * nf + (nf - 1 - pj.strip);
+        let mirrored = spec.use_symmetry && jm != j;
         for i in 0..n {
             c[i * n + j] = resp(u, i, false);
         }
-        if spec.use_symmetry {
-            let fm = nf - 1 - pj.strip;
-            if fm != pj.strip {
-                let jm = pj.profile * nf + fm;
-                for i in 0..n {
-                    c[i * n + jm] = resp(u, i, true);
+        if mirrored {
+            for i in 0..n {
+                c[i * n + jm] = resp(u, i, true);
+            }
+        }
+        for ((off, map), (_, cx)) in deck.section.neighbours.iter().zip(cross.iter_mut()) {
+            for i in 0..n {
+                cx[i * n + j] = resp_nb(u, i, false, *off, map);
+                if mirrored {
+                    cx[i * n + jm] = resp_nb(u, i, true, *off, map);
                 }
             }
         }
@@ -702,7 +776,12 @@ pub fn body_compliance(
         factor_s: sys.factor_s,
         solve_s,
     };
-    Ok(BodyResult { deck, c, stats })
+    Ok(BodyResult {
+        deck,
+        c,
+        cross,
+        stats,
+    })
 }
 
 // ------------------------------------------------------------------------------------------
@@ -796,6 +875,7 @@ fn contact_deck(
         rim_first_step_m: None,
         rim_ratio: 1.0 + 0.4 / f as f64,
         rim_extra_pitches: spec.rim_extra_pitches,
+        neighbour_teeth: 0,
         rim_depth_m: spec.rim_depth(w),
         key_radii_m: vec![rc],
         focus: Some((rc, e)),
@@ -809,7 +889,11 @@ fn contact_deck(
          UNITS: mm, N, MPa. BCs as the 3D model: inner arc T1-T2 clamped, rim {}.",
         rc * MM,
         e * MM,
-        spec.rim_label(w)
+        FeSpec {
+            neighbour_teeth: 0,
+            ..spec.clone()
+        }
+        .rim_label(w)
     ));
     wr.line("SOL 101");
     wr.line("CEND");
@@ -1154,6 +1238,7 @@ pub fn pair_contact(
         rim_first_step_m: None,
         rim_ratio: 1.0 + 0.4 / f as f64,
         rim_extra_pitches: spec.rim_extra_pitches,
+        neighbour_teeth: 0,
         rim_depth_m: spec.rim_depth(w),
         key_radii_m: keys,
         focus: Some(focus),

@@ -222,6 +222,9 @@ pub struct Section {
     /// root land end to the first fillet node) [m^2]; it vanishes under refinement.
     pub root_land_void_m2: f64,
     pub rim_inner_radius_m: f64,
+    /// Neighbour teeth: (offset in pitches, +1 = the next tooth on the loaded-flank side,
+    /// node map from this tooth's block, i.e. the first `map.len()` nodes, to the copy's).
+    pub neighbours: Vec<(i32, Vec<usize>)>,
 }
 
 /// Section mesh controls.
@@ -240,6 +243,10 @@ pub struct SectionSpec {
     /// (e.g. `f64::INFINITY`) the rim closes into the **full ring**: the two sides meet at
     /// the back of the gear and share their nodes there, so there are no cut faces.
     pub rim_extra_pitches: f64,
+    /// Unloaded neighbour teeth meshed on each side (copies of this tooth and its rim
+    /// sector, rotated by multiples of the pitch); the side blocks of plain rim start beyond
+    /// them, and `rim_extra_pitches` counts them.
+    pub neighbour_teeth: usize,
     /// Rim depth below the root circle [m].
     pub rim_depth_m: f64,
     /// Radii that must be node rows (load points) [m].
@@ -488,13 +495,81 @@ impl Section {
             }
             upper = ids;
         }
-        if spec.rim_extra_pitches > 0.0 {
+        let ring_pitches = 0.5 * (w.teeth as f64 - 1.0);
+        let nn = spec.neighbour_teeth;
+        if nn as f64 > spec.rim_extra_pitches.min(ring_pitches).floor() {
+            return Err(format!(
+                "{nn} neighbour teeth each side need at least {nn} extra rim pitches (and at most (z - 1)/2)"
+            ));
+        }
+        if nn > 0 {
+            // Copies of this tooth's block (tooth + rim sector) rotated by k pitches; each
+            // shares its inner edge line with the block before it.
+            let n_block = sec.nodes.len();
+            let (nq, nt) = (sec.quads.len(), sec.tris.len());
+            let mut outer = [edges.clone(), edges.clone()];
+            for k in 1..=nn {
+                for (si, side) in [-1i32, 1].into_iter().enumerate() {
+                    let d = side as f64 * k as f64 * 2.0 * half_pitch;
+                    let (cd, sd) = (d.cos(), d.sin());
+                    let mut map: Vec<usize> = vec![usize::MAX; n_block];
+                    // Shared edge: the copy's edge facing the block before it.
+                    for (row, prev) in edges.iter().zip(&outer[si]) {
+                        if side > 0 {
+                            map[row.1] = prev.2;
+                        } else {
+                            map[row.2] = prev.1;
+                        }
+                    }
+                    for (i, m) in map.iter_mut().enumerate() {
+                        if *m == usize::MAX {
+                            let p = sec.nodes[i];
+                            *m = add([p[0] * cd + p[1] * sd, p[1] * cd - p[0] * sd], &mut sec);
+                        }
+                    }
+                    for q in 0..nq {
+                        let e = sec.quads[q];
+                        sec.quads.push(e.map(|i| map[i]));
+                    }
+                    for t in 0..nt {
+                        let e = sec.tris[t];
+                        sec.tris.push(e.map(|i| map[i]));
+                    }
+                    for (row, e) in outer[si].iter_mut().zip(&edges) {
+                        *row = (e.0, map[e.1], map[e.2]);
+                    }
+                    sec.neighbours.push((side * k as i32, map));
+                }
+            }
+            // Inner arc and cut faces of the copies.
+            let mut inner_add = Vec::new();
+            for (_, map) in &sec.neighbours {
+                inner_add.extend(sec.inner.iter().filter(|&&i| i < n_block).map(|&i| map[i]));
+            }
+            sec.inner.extend(inner_add);
+            sec.inner.sort_unstable();
+            sec.inner.dedup();
+            sec.cut.clear();
+            for row in &outer[0] {
+                sec.cut.push(row.1);
+            }
+            for row in &outer[1] {
+                sec.cut.push(row.2);
+            }
+            // The side blocks continue from the outermost copies.
+            edges = outer[0]
+                .iter()
+                .zip(&outer[1])
+                .map(|(l, r)| (l.0, l.1, r.2))
+                .collect();
+        }
+        if spec.rim_extra_pitches > nn as f64 {
             // Side blocks of plain rim out to +-(1 + 2 extra) pi/z; at (z - 1)/2 pitches they
             // reach +-pi and close the ring.
-            let ring_pitches = 0.5 * (w.teeth as f64 - 1.0);
             let ring = spec.rim_extra_pitches >= ring_pitches - 1e-9;
-            let extra = spec.rim_extra_pitches.min(ring_pitches);
+            let extra = spec.rim_extra_pitches.min(ring_pitches) - nn as f64;
             let ext = extra * 2.0 * half_pitch;
+            let start = half_pitch * (1.0 + 2.0 * nn as f64);
             // Columns a quarter pitch wide next to the tooth's sector, growing by 1.2 up to one
             // pitch, at any refinement: far from the load only the rows (shared with the
             // central rim) refine. Measured on the thesis tooth: four columns per pitch all
@@ -511,9 +586,9 @@ impl Section {
                 let thetas: Vec<f64> = (0..=ns)
                     .map(|c| {
                         if side > 0.0 {
-                            half_pitch + offs[c]
+                            start + offs[c]
                         } else {
-                            -(half_pitch + offs[ns - c])
+                            -(start + offs[ns - c])
                         }
                     })
                     .collect();

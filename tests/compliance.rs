@@ -288,8 +288,23 @@ fn local_part_relative_to_the_body_part() {
 /// Mean tangent mesh stiffness [N/m] of the static TE solver reading `file` for both wheels
 /// of `r` at `torque` N m, with the rig's flank errors (`errors`) or ideal flanks.
 fn ste_mean_stiffness(r: &Rig, file: &Path, torque: f64, errors: bool) -> f64 {
+    ste_mean_stiffness_with(r, file, torque, errors, false)
+}
+
+/// The same, optionally with the pairs independent (no rim coupling).
+fn ste_mean_stiffness_with(
+    r: &Rig,
+    file: &Path,
+    torque: f64,
+    errors: bool,
+    independent_pairs: bool,
+) -> f64 {
     let rf = fe::rig_with_files(r, file, file).unwrap();
-    let model = SteModel::new(&rf, &SteOptions::default()).unwrap();
+    let opts = SteOptions {
+        independent_pairs,
+        ..SteOptions::default()
+    };
+    let model = SteModel::new(&rf, &opts).unwrap();
     // The only remark allowed: C_B measured at the mid-plane points B is not exactly
     // symmetric (reciprocity holds at the load points A); the reader uses its symmetric part.
     assert!(
@@ -347,11 +362,19 @@ fn ste_reads_fe_files_steel_and_nylon_mean_stiffness_vs_iso_c_gamma() {
     // dF/d delta within the theoretical path (the STE has no extended contact, ISO's eps_alpha
     // is the theoretical one, so both sides count the same pairs).
     let dir = tmp("ste");
-    // Steel at the rig's 30 N m, C_c at 70 N m (full-ring body): -13.4 % with the rig's flank
-    // errors (4/3 um slope, 2 um fullness: comparable with the ~1.6 um mean deflection, so
-    // double contact is partly lost), +2.0 % with ideal flanks.
+    // Steel at the rig's 30 N m, C_c at 70 N m (full-ring body, the +-1 neighbours' rim
+    // coupling in the file and used by the STE): -22.8 % with the rig's flank errors (4/3 um
+    // slope, 2 um fullness: comparable with the ~2 um mean deflection, so double contact is
+    // partly lost; ISO's own allowance for that, the low-load factor 0.713 at 25.9 N/mm, would
+    // make it +8.2 %), -10.2 % with ideal flanks (+3.1 % with the pairs independent).
     let (rs, run_s) = steel_run();
     let ps = dir.join("steel.json");
+    // The file carries the coupling.
+    assert!(run_s
+        .file
+        .neighbour_body_compliance_m_per_n
+        .as_ref()
+        .is_some_and(|m| m.contains_key("+1") && m.contains_key("-1")));
     run_s.file.write(&ps).unwrap();
     let (back, warnings) = ToothComplianceFile::read(&ps).unwrap();
     assert!(
@@ -371,12 +394,24 @@ fn ste_reads_fe_files_steel_and_nylon_mean_stiffness_vs_iso_c_gamma() {
     let iso_s = iso_mesh_stiffness(&rs.geometry, &rs.pinion_material, &rs.gear_material);
     let ks_err = ste_mean_stiffness(rs, &ps, rs.torque_nm(), true) / iso_s;
     let ks_ideal = ste_mean_stiffness(rs, &ps, rs.torque_nm(), false) / iso_s;
-    eprintln!("steel / ISO: errors {ks_err:.4}, ideal {ks_ideal:.4}");
+    let ks_ind = ste_mean_stiffness_with(rs, &ps, rs.torque_nm(), false, true) / iso_s;
+    eprintln!(
+        "steel / ISO: errors {ks_err:.4}, ideal {ks_ideal:.4}, ideal independent pairs {ks_ind:.4}"
+    );
+    // The rim coupling against its estimate from the same FE matrices by
+    // tools/rim_coupling_estimate.py (uniform face, ideal flanks): coupled / independent
+    // 0.877 (measured 0.871).
+    assert!(
+        (ks_ideal / ks_ind / 0.877 - 1.0).abs() < 0.03,
+        "coupled / independent {:.4}",
+        ks_ideal / ks_ind
+    );
     assert!((ks_err - 1.0).abs() < 0.25, "steel {ks_err:.4}");
     assert!((ks_ideal - 1.0).abs() < 0.25, "steel ideal {ks_ideal:.4}");
 
-    // Nylon at the rig's 40 N m, C_c at 70 N m: +19.4 % (the Done-when item). Above steel's
-    // +2.0 % (ideal) because ISO scales c' linearly with E, which is exact only between
+    // Nylon at the rig's 40 N m, C_c at 70 N m: +2.9 % (the Done-when item; +19.4 % with the
+    // pairs independent). Above steel's -10.2 % (ideal) because ISO scales c' linearly with
+    // E, which is exact only between
     // elastically similar states (same w / E' and nu), and the Hertz part is not: a ~ sqrt(w R
     // / E*), so at the same torque nylon's E'-normalised flattening ln(2 h / a) is about half
     // of steel's, and nu 0.35 vs 0.3 adds 3.7 % to E'. Like with like: the nylon pair at the
@@ -425,8 +460,9 @@ fn ste_reads_fe_files_steel_and_nylon_mean_stiffness_vs_iso_c_gamma() {
     );
     // Operating load: the stiffening over the similar load is the Hertz term's. Predicted at
     // the pitch point with Weber's flattening (1949, gear-domain.md 2.3(c)) on the FE body:
-    // (q_B + c_Weber(w_sim)) / (q_B + c_Weber(w_70)) = 1.21; the STE's mean ratio (1.18,
-    // the errors are negligible against nylon's 90 um mean deflection) within 5 %.
+    // (q_B + c_Weber(w_sim)) / (q_B + c_Weber(w_70)) = 1.18 for a single pair; the STE's mean
+    // ratio (1.14: the coupled pairs share the body part, which dilutes the contact term;
+    // the errors are negligible against nylon's ~0.1 mm deflection) within 5 %.
     let s_op = fe::pitch_summary(&rn, &run_n);
     let s_sim = fe::pitch_summary(&rn, &run_sim);
     let predicted = (s_sim.fe_body_m2_per_n + s_sim.weber_contact_m2_per_n)
@@ -468,6 +504,7 @@ fn body_compliance_of_a_rim_sector_converges_to_the_full_ring() {
     let body = |extra: f64| {
         let spec = FeSpec {
             rim_extra_pitches: extra,
+            neighbour_teeth: 0,
             ..FeSpec::default()
         };
         fe::body_compliance(
@@ -553,6 +590,69 @@ fn neighbour_teeth_stiffen_the_rim_and_share_its_rotation() {
             );
             assert!((p / m - 1.0).abs() < 0.05, "{i} {j}: {p:.4e} {m:.4e}");
         }
+    }
+}
+
+#[test]
+fn rim_coupled_pairs_two_springs_closed_form() {
+    // A file with one face point, a body compliance c_b and contact c_c the same everywhere and
+    // a rim coupling x to both neighbours: with ideal flanks each position in single contact
+    // has stiffness 1 / C (C = 2 c_b + 2 c_c / b, both wheels), each in double contact the
+    // two-spring system [[C, 2x], [2x, C]]: 1^T M^-1 1 = 2 / (C + 2x) (closed form); with
+    // `independent_pairs` 2 / C.
+    let r = rig("thesis-steel-32-32.toml");
+    let (cb, cc, x) = (1.0e-9, 2.0e-11, 0.3e-9);
+    let b = r.geometry.face_width_m;
+    let rb = r.geometry.pinion.base_radius_m;
+    let radii = [0.0465, 0.0525];
+    let roll = |rr: f64| ((rr * rr - rb * rb).sqrt() / rb).to_degrees();
+    let doc = serde_json::json!({
+        "format": "tooth-compliance/1",
+        "gear": {"teeth": 32, "module_m": 3.0788e-3, "pressure_angle_deg": 20.0,
+                 "face_width_m": b, "addendum_coeff": 1.0, "dedendum_coeff": 1.25,
+                 "profile_shift_coeff": 0.0},
+        "material": {"youngs_modulus_pa": r.pinion_material.youngs_modulus_pa,
+                     "poisson_ratio": r.pinion_material.poisson_ratio},
+        "points": [
+            {"id": 1, "roll_angle_deg": roll(radii[0]), "radius_m": radii[0], "face_position_m": 0.5 * b},
+            {"id": 2, "roll_angle_deg": roll(radii[1]), "radius_m": radii[1], "face_position_m": 0.5 * b}
+        ],
+        "body_compliance_m_per_n": [[cb, cb], [cb, cb]],
+        "neighbour_body_compliance_m_per_n": {"+1": [[x, x], [x, x]], "-1": [[x, x], [x, x]]},
+        "contact": {"roll_angle_deg": [roll(radii[0]), roll(radii[1])], "line_load_n_per_m": 6.4e4,
+                    "compliance_m_per_n": [cc, cc], "method": "test-constant"},
+        "provenance": {"engine": "test", "version": "0", "deck": "-", "mesh": "-",
+                       "elements": 0, "dofs": 0, "created_utc": "2026-12-13T00:00:00Z"}
+    });
+    let dir = tmp("coupled-closed-form");
+    let path = dir.join("c.json");
+    std::fs::write(&path, serde_json::to_string(&doc).unwrap()).unwrap();
+    let rf = fe::rig_with_files(&r, &path, &path).unwrap();
+    let c = 2.0 * cb + 2.0 * cc / b;
+    let (k1, k2, k2_ind) = (1.0 / c, 2.0 / (c + 2.0 * x), 2.0 / c);
+    for (independent, k_double) in [(false, k2), (true, k2_ind)] {
+        let opts = SteOptions {
+            independent_pairs: independent,
+            ..SteOptions::default()
+        };
+        let model = SteModel::new(&rf, &opts).unwrap();
+        assert_eq!(model.face_slices, 1);
+        assert_eq!(model.rim_coupling, !independent);
+        let res = model
+            .evaluate(rf.torque_nm(), &[], &EvalOptions::default())
+            .unwrap();
+        let scale = rf.file.compliance.stiffness_scale;
+        let (mut n1, mut n2) = (0, 0);
+        for (k, &np) in res.k_tangent_n_per_m.iter().zip(&res.pair_count) {
+            let want = if np == 1 { k1 } else { k_double } * scale;
+            assert!((k / want - 1.0).abs() < 1e-9, "{np} pairs: {k} vs {want}");
+            if np == 1 {
+                n1 += 1;
+            } else {
+                n2 += 1;
+            }
+        }
+        assert!(n1 > 0 && n2 > 0, "{n1} {n2}");
     }
 }
 

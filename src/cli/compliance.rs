@@ -51,9 +51,10 @@ pub struct ComplianceArgs {
     /// default and from (z - 1)/2 up: the closed full ring, no cut faces).
     #[arg(long)]
     pub rim_extra_pitches: Option<f64>,
-    /// Unloaded neighbour teeth meshed on each side of the 3D tooth; the summary then gives
-    /// their deflection under this tooth's loads (the rim coupling between tooth pairs).
-    #[arg(long, default_value_t = 0)]
+    /// Unloaded neighbour teeth meshed on each side of the 3D tooth: the summary gives their
+    /// deflection under this tooth's loads and the file carries the +-1 rim coupling for the
+    /// static TE solver (0: independent teeth; the convergence study always uses 0).
+    #[arg(long, default_value_t = 1)]
     pub neighbour_teeth: usize,
     /// Rack tip radius / module (default 0.38, ISO 53 profile A).
     #[arg(long)]

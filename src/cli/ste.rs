@@ -34,6 +34,10 @@ pub struct SteArgs {
     /// Face slices (default: the rig's).
     #[arg(long)]
     pub face_slices: Option<usize>,
+    /// Treat the pairs in contact as independent (thesis eq. 3.1) even if the compliance files
+    /// carry the rim coupling between neighbour teeth.
+    #[arg(long)]
+    pub independent_pairs: bool,
     /// Add an effect: NAME[=key=value,...] (repeatable; see docs/STE.md).
     #[arg(long = "with", value_name = "EFFECT")]
     pub with: Vec<String>,
@@ -100,6 +104,7 @@ pub fn run(args: &SteArgs) -> Result<Outcome, CliError> {
         positions_per_mesh: args.positions_per_mesh,
         face_slices: args.face_slices,
         reference_torque_nm: None,
+        independent_pairs: args.independent_pairs,
     };
     let model = SteModel::new(&rig, &opts)
         .map_err(|e| CliError::new(format!("error: {}: {e}", args.input.display())))?;

@@ -20,6 +20,13 @@
 //! - Optional nonlinearity: `contact.line_loads_n_per_m` (increasing, length L) and
 //!   `contact.deflection_m` (one row of L approaches [m] per roll angle). When present the
 //!   solver can use the load-dependent law; otherwise the contact compliance is linear.
+//! - Optional rim coupling (an extra key, gearfe's): `neighbour_body_compliance_m_per_n`, an
+//!   object with keys `"+1"` and/or `"-1"`, each n x n: row i = displacement [m] of the
+//!   **neighbour tooth's** mid-plane point i along that tooth's own load normal, column j = a
+//!   unit normal force [N] at this tooth's point j. `+1` is the neighbour on the loaded flank's
+//!   side (its loaded flank meets a given line of action at a roll angle one angular pitch
+//!   larger, i.e. nearer its tip), `-1` the other. The static TE solver couples adjacent pairs
+//!   in contact with it (independent pairs without it, as the thesis' eq. 3.1).
 
 // Negated comparisons (`!(x > 0.0)`) are deliberate: they also reject NaN.
 #![allow(clippy::neg_cmp_op_on_partial_ord, clippy::nonminimal_bool)]
@@ -100,6 +107,9 @@ pub struct ToothComplianceFile {
     pub material: ComplianceMaterial,
     pub points: Vec<CompliancePoint>,
     pub body_compliance_m_per_n: Vec<Vec<f64>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub neighbour_body_compliance_m_per_n:
+        Option<std::collections::BTreeMap<String, Vec<Vec<f64>>>>,
     pub contact: ContactCompliance,
     pub provenance: Provenance,
 }
@@ -233,6 +243,30 @@ impl ToothComplianceFile {
                 }
                 let scale = (c[i][i] * c[j][j]).sqrt();
                 max_asym = max_asym.max((c[i][j] - c[j][i]).abs() / scale);
+            }
+        }
+        if let Some(nb) = &self.neighbour_body_compliance_m_per_n {
+            for (key, m) in nb {
+                let key_ok = key == "+1" || key == "-1";
+                if !key_ok {
+                    return Err(at(
+                        "neighbour_body_compliance_m_per_n",
+                        format!(
+                            "neighbour_body_compliance_m_per_n: key \"{key}\": expected \"+1\" or \"-1\""
+                        ),
+                    ));
+                }
+                if m.len() != n
+                    || m.iter()
+                        .any(|row| row.len() != n || row.iter().any(|v| !v.is_finite()))
+                {
+                    return Err(at(
+                        "neighbour_body_compliance_m_per_n",
+                        format!(
+                            "neighbour_body_compliance_m_per_n[\"{key}\"]: expected {n} x {n} finite values"
+                        ),
+                    ));
+                }
             }
         }
         if max_asym > 0.02 {
@@ -415,6 +449,7 @@ mod tests {
             },
             points,
             body_compliance_m_per_n: c,
+            neighbour_body_compliance_m_per_n: None,
             contact: ContactCompliance {
                 roll_angle_deg: vec![10.0, 30.0],
                 line_load_n_per_m: 36700.0,

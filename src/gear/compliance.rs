@@ -66,6 +66,19 @@ pub trait ToothCompliance: Send + Sync {
     /// Body compliance [m/N] for loads at `pts` (one tooth): `out[i * n + j]` = displacement at
     /// point i per unit normal load at point j. `out.len() == n * n`.
     fn body_matrix(&self, pts: &[FlankPoint], out: &mut [f64]);
+    /// Rim coupling to the neighbour tooth `offset` (+1: on the loaded flank's side, -1: the
+    /// other): `out[i * n_load + j]` = displacement [m] of the neighbour's point `resp[i]` along
+    /// its load normal per unit normal force [N] at this tooth's point `load[j]`. Returns false
+    /// (and leaves `out` alone) when the source has no coupling: independent teeth.
+    fn neighbour_matrix(
+        &self,
+        _offset: i32,
+        _resp: &[FlankPoint],
+        _load: &[FlankPoint],
+        _out: &mut [f64],
+    ) -> bool {
+        false
+    }
     /// Local contact compliance of this tooth per unit face width [m^2/N] at `radius_m` and line
     /// load `line_load_n_per_m`: (secant, tangent).
     fn contact(&self, radius_m: f64, line_load_n_per_m: f64, hertz: &HertzCtx) -> (f64, f64);
@@ -507,6 +520,8 @@ pub struct FileTooth {
     grid: PointGrid,
     /// Symmetric part of C_B, row-major.
     c: Vec<f64>,
+    /// Neighbour coupling matrices (offset +1 / -1), row-major, as in the file.
+    cross: Vec<(i32, Vec<f64>)>,
     /// Compliance multiplier E_file / E_rig.
     pub scale: f64,
     pub linear: bool,
@@ -529,6 +544,19 @@ impl FileTooth {
                     0.5 * (file.body_compliance_m_per_n[i][j] + file.body_compliance_m_per_n[j][i]);
             }
         }
+        let cross = file
+            .neighbour_body_compliance_m_per_n
+            .iter()
+            .flatten()
+            .filter_map(|(k, m)| {
+                let off = match k.as_str() {
+                    "+1" => 1,
+                    "-1" => -1,
+                    _ => return None,
+                };
+                Some((off, m.iter().flatten().copied().collect()))
+            })
+            .collect();
         let g = &file.gear;
         let rb = g.module_m * g.teeth as f64 / 2.0 * g.pressure_angle_deg.to_radians().cos();
         let contact_r = file
@@ -543,6 +571,7 @@ impl FileTooth {
             file,
             grid,
             c,
+            cross,
             linear,
             rb,
             contact_r,
@@ -616,6 +645,38 @@ impl ToothCompliance for FileTooth {
                 out[i * n + j] = s * self.scale;
             }
         }
+    }
+    fn neighbour_matrix(
+        &self,
+        offset: i32,
+        resp: &[FlankPoint],
+        load: &[FlankPoint],
+        out: &mut [f64],
+    ) -> bool {
+        let Some((_, c)) = self.cross.iter().find(|(o, _)| *o == offset) else {
+            return false;
+        };
+        let n = self.file.points.len();
+        let wr: Vec<_> = resp
+            .iter()
+            .map(|p| self.weights(p.radius_m, p.face_m))
+            .collect();
+        let wl: Vec<_> = load
+            .iter()
+            .map(|p| self.weights(p.radius_m, p.face_m))
+            .collect();
+        for (i, ri) in wr.iter().enumerate() {
+            for (j, lj) in wl.iter().enumerate() {
+                let mut s = 0.0;
+                for &(a, wa) in ri {
+                    for &(b, wb) in lj {
+                        s += wa * wb * c[a * n + b];
+                    }
+                }
+                out[i * load.len() + j] = s * self.scale;
+            }
+        }
+        true
     }
     fn contact(&self, r: f64, w: f64, _h: &HertzCtx) -> (f64, f64) {
         let k = &self.file.contact;
@@ -961,6 +1022,7 @@ pub fn analytic_file(
         material: file_material(material),
         points,
         body_compliance_m_per_n: body,
+        neighbour_body_compliance_m_per_n: None,
         contact: ContactCompliance {
             roll_angle_deg: contact_r.iter().map(|&r| roll_deg(r)).collect(),
             line_load_n_per_m,

@@ -103,7 +103,8 @@ pub struct FeSpec {
     /// a sector with roller cut faces stiffens the rim (-15 % at +-7 pi/z, docs/COMPLIANCE.md).
     pub rim_extra_pitches: f64,
     /// Unloaded neighbour teeth meshed on each side of the 3D tooth (the 2D contact models
-    /// have none); they give `BodyResult::cross`.
+    /// have none); they give `BodyResult::cross`, which the file carries (+-1) for the static
+    /// TE solver's rim coupling. Default 1.
     pub neighbour_teeth: usize,
     /// Solve only half the face loads and mirror (exact for the symmetric mesh).
     pub use_symmetry: bool,
@@ -119,7 +120,7 @@ impl Default for FeSpec {
             rim_depth_m: None,
             bc: CutFaceBc::Roller,
             rim_extra_pitches: f64::INFINITY,
-            neighbour_teeth: 0,
+            neighbour_teeth: 1,
             use_symmetry: true,
         }
     }
@@ -147,10 +148,9 @@ impl FeSpec {
     /// The rim model in words, for deck headers.
     pub fn rim_label(&self, w: &WheelGeometry) -> String {
         let nb = if self.neighbour_teeth > 0 {
-            format!(
-                ", {} unloaded neighbour teeth each side",
-                self.neighbour_teeth
-            )
+            let n = self.neighbour_teeth;
+            let teeth = if n == 1 { "tooth" } else { "teeth" };
+            format!(", {n} unloaded neighbour {teeth} each side")
         } else {
             String::new()
         };
@@ -1748,6 +1748,21 @@ pub fn compliance_file(
         body_compliance_m_per_n: (0..n)
             .map(|i| body.c[i * n..(i + 1) * n].to_vec())
             .collect(),
+        // The +-1 neighbours' rim coupling, when the body model meshed them.
+        neighbour_body_compliance_m_per_n: {
+            let m: std::collections::BTreeMap<String, Vec<Vec<f64>>> = body
+                .cross
+                .iter()
+                .filter(|(o, _)| o.abs() == 1)
+                .map(|(o, c)| {
+                    (
+                        format!("{o:+}"),
+                        (0..n).map(|i| c[i * n..(i + 1) * n].to_vec()).collect(),
+                    )
+                })
+                .collect();
+            (!m.is_empty()).then_some(m)
+        },
         contact: ContactCompliance {
             roll_angle_deg: contact.roll_angle_deg.clone(),
             line_load_n_per_m: contact.line_load_n_per_m,
@@ -2079,8 +2094,11 @@ pub fn convergence(
     let mut rows = Vec::new();
     for &lv in levels {
         let t0 = Instant::now();
+        // The own tooth's block refined; the neighbours are copies of it and refine with it
+        // (meshing them here would triple the finest model).
         let sp = FeSpec {
             refine: lv,
+            neighbour_teeth: 0,
             ..spec.clone()
         };
         let b = body_compliance(g, wheel, m, &sp, &format!("convergence-r{lv}"), tick)?;

@@ -60,6 +60,9 @@ pub struct SteOptions {
     /// Torque for the `fixed` contact linearisation (None: the rig's reference or operating
     /// torque).
     pub reference_torque_nm: Option<f64>,
+    /// Treat the pairs in contact as independent (the thesis' eq. 3.1) even when the compliance
+    /// files carry the rim coupling between neighbour teeth.
+    pub independent_pairs: bool,
 }
 
 /// Per-evaluation options.
@@ -290,6 +293,12 @@ pub struct SteModel {
     body: [Vec<f64>; 2],
     /// Contact compliance per unit width per m (secant at the fixed load; linear models).
     contact: [Vec<f64>; 2],
+    /// Rim coupling between adjacent pairs (per wheel, unit scale): for each m with m + npm on
+    /// the path, the nf x nf block, row i = the older pair's (at m + npm) face slice i, column
+    /// j = the newer pair's (at m) face slice j; symmetrised (Maxwell-Betti). Empty: none.
+    coupling: [Vec<f64>; 2],
+    /// Whether the exact solve couples adjacent pairs through `coupling`.
+    pub rim_coupling: bool,
     radius: [Vec<f64>; 2],
     hertz: [Vec<HertzCtx>; 2],
     pub linear: bool,
@@ -336,7 +345,13 @@ impl SteModel {
             )));
         }
         let mut m = SteModel::with_compliance(g, comp, npm, nf)?;
+        m.rim_coupling &= !opts.independent_pairs;
         m.method = rig.file.solver.method;
+        if m.rim_coupling && m.method == SolverMethod::Simplex {
+            m.warnings.push(
+                "the simplex solver treats the pairs as independent; the files' rim coupling is used by the exact solver only".into(),
+            );
+        }
         m.simplex_tolerance = rig.file.solver.simplex_tolerance;
         m.simplex_max_iterations = rig.file.solver.simplex_max_iterations;
         m.stiffness_scale = rig.file.compliance.stiffness_scale;
@@ -408,6 +423,55 @@ impl SteModel {
             }
             body[k] = tab;
         }
+        // Rim coupling of adjacent pairs (pairs one base pitch apart: m and m + npm).
+        let mut coupling = [Vec::new(), Vec::new()];
+        if m_max >= npm {
+            let pts_at = |wheel: Wheel, mi: usize| -> Vec<FlankPoint> {
+                let r = g.radius_at(wheel, g.s_start_m + mi as f64 * ds);
+                (0..nf)
+                    .map(|f| FlankPoint {
+                        radius_m: r,
+                        face_m: face_y[f],
+                        width_m: face_w[f],
+                    })
+                    .collect()
+            };
+            for (k, wheel) in [Wheel::Pinion, Wheel::Gear].into_iter().enumerate() {
+                let src = match wheel {
+                    Wheel::Pinion => &comp.pinion,
+                    Wheel::Gear => &comp.gear,
+                };
+                let n_m = m_max + 1 - npm;
+                let mut tab = vec![0.0; n_m * nf * nf];
+                let (mut fwd, mut rev) = (vec![0.0; nf * nf], vec![0.0; nf * nf]);
+                let mut ok = true;
+                for mi in 0..n_m {
+                    let (pa, pb) = (pts_at(wheel, mi), pts_at(wheel, mi + npm));
+                    // The older pair's tooth is the newer one's neighbour on the side where the
+                    // path meets the flank at a larger radius (+1 if it rises towards its tip).
+                    let off = if pb[0].radius_m > pa[0].radius_m {
+                        1
+                    } else {
+                        -1
+                    };
+                    ok &= src.neighbour_matrix(off, &pb, &pa, &mut fwd);
+                    ok &= src.neighbour_matrix(-off, &pa, &pb, &mut rev);
+                    if !ok {
+                        break;
+                    }
+                    let blk = &mut tab[mi * nf * nf..(mi + 1) * nf * nf];
+                    for i in 0..nf {
+                        for j in 0..nf {
+                            blk[i * nf + j] = 0.5 * (fwd[i * nf + j] + rev[j * nf + i]);
+                        }
+                    }
+                }
+                if ok {
+                    coupling[k] = tab;
+                }
+            }
+        }
+        let rim_coupling = coupling.iter().any(|c| !c.is_empty());
         let warnings = comp.warnings.clone();
         Ok(SteModel {
             geometry: g,
@@ -420,6 +484,8 @@ impl SteModel {
             face_w_m: face_w,
             body,
             contact,
+            coupling,
+            rim_coupling,
             radius,
             hertz,
             linear,
@@ -1035,6 +1101,9 @@ impl SteModel {
     ) -> Result<(f64, f64, usize), String> {
         let nf = self.face_slices;
         let nb = blocks.len();
+        if self.rim_coupling && nb > 1 {
+            return self.exact_coupled(blocks, load, comp, tab, ws, warm);
+        }
         if self.linear {
             for (b, bd) in blocks.iter().enumerate() {
                 let (c, l, u) = tab.block(bd, comp);
@@ -1083,6 +1152,118 @@ impl SteModel {
             kt += ws.sum_inverse_on_active(b, nf, &mat);
         }
         Ok((delta, kt, total_it))
+    }
+
+    /// Full compliance matrix of the pairs in contact (nb nf square, row-major): the pair blocks
+    /// on the diagonal (contact compliance from the loads `x` when nonlinear; tangent or
+    /// secant), the rim coupling between pairs one mesh apart off it.
+    #[allow(clippy::too_many_arguments)]
+    fn coupled_matrix(
+        &self,
+        blocks: &[BlockDesc],
+        comp: &Compiled,
+        tab: &Tables,
+        x: &[f64],
+        tangent: bool,
+        tmp: &mut [f64],
+        mat: &mut [f64],
+    ) {
+        let nf = self.face_slices;
+        let n = blocks.len() * nf;
+        mat[..n * n].iter_mut().for_each(|v| *v = 0.0);
+        for (b, bd) in blocks.iter().enumerate() {
+            let blk: &[f64] = if self.linear {
+                tab.block(bd, comp).0
+            } else {
+                self.block_matrix(bd, comp, tab, &x[b * nf..(b + 1) * nf], tangent, tmp);
+                tmp
+            };
+            for i in 0..nf {
+                for j in 0..nf {
+                    mat[(b * nf + i) * n + b * nf + j] = blk[i * nf + j];
+                }
+            }
+        }
+        let sc = tab.scale_global_inv;
+        let w = [tab.scale[0] * sc, tab.scale[1] * sc];
+        for (a, ba) in blocks.iter().enumerate() {
+            for (b, bb) in blocks.iter().enumerate() {
+                // b the older pair, one mesh behind a: m_b = m_a + npm.
+                if bb.mesh + 1 != ba.mesh {
+                    continue;
+                }
+                for (k, tabk) in self.coupling.iter().enumerate() {
+                    if tabk.is_empty() {
+                        continue;
+                    }
+                    let blk = &tabk[ba.m * nf * nf..(ba.m + 1) * nf * nf];
+                    for i in 0..nf {
+                        for j in 0..nf {
+                            let v = w[k] * blk[i * nf + j];
+                            mat[(b * nf + i) * n + a * nf + j] += v;
+                            mat[(a * nf + j) * n + b * nf + i] += v;
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    /// Exact active-set solve with the pairs coupled through the rim: one block of all pairs'
+    /// face slices. Returns (delta, tangent stiffness, iterations); loads in ws.x.
+    fn exact_coupled(
+        &self,
+        blocks: &[BlockDesc],
+        load: f64,
+        comp: &Compiled,
+        tab: &Tables,
+        ws: &mut Workspace,
+        warm: Option<&[f64]>,
+    ) -> Result<(f64, f64, usize), String> {
+        let nf = self.face_slices;
+        let nb = blocks.len();
+        let n = nb * nf;
+        let mut wf = match ws.full.take() {
+            Some(w) if w.nf == n => w,
+            _ => Box::new(Workspace::new(n)),
+        };
+        wf.gap[..n].copy_from_slice(&ws.gap[..n]);
+        let mut mat = vec![0.0; n * n];
+        let mut tmp = vec![0.0; nf * nf];
+        let warm1 = warm.map(|_| [load]);
+        let result = (|| {
+            if self.linear {
+                self.coupled_matrix(blocks, comp, tab, &[], false, &mut tmp, &mut mat);
+                wf.set_block(0, &mat, None);
+                let r = wf.active_set(1, n, load, warm1.as_ref().map(|w| &w[..]))?;
+                return Ok(r);
+            }
+            // Nonlinear contact: fixed point on the secant contact compliance, as `exact`.
+            let mut x_old = vec![load / n as f64; n];
+            let mut total_it = 0;
+            for _outer in 0..60 {
+                self.coupled_matrix(blocks, comp, tab, &x_old, false, &mut tmp, &mut mat);
+                wf.set_block(0, &mat, None);
+                let (_d, _k, it) = wf.active_set(1, n, load, Some(&[load]))?;
+                total_it += it;
+                let diff = wf.x[..n]
+                    .iter()
+                    .zip(&x_old)
+                    .map(|(a, b)| (a - b).abs())
+                    .fold(0.0, f64::max);
+                x_old.copy_from_slice(&wf.x[..n]);
+                if diff < 1e-10 * load {
+                    break;
+                }
+            }
+            self.coupled_matrix(blocks, comp, tab, &x_old, true, &mut tmp, &mut mat);
+            let kt = wf.sum_inverse_on_active(0, n, &mat);
+            Ok((wf.delta, kt, total_it))
+        })();
+        ws.x[..n].copy_from_slice(&wf.x[..n]);
+        ws.delta = wf.delta;
+        ws.full = Some(wf);
+        result
     }
 
     /// The thesis' simplex on pair loads. Returns (delta, tangent stiffness, iterations).
@@ -1401,7 +1582,12 @@ struct Workspace {
     u: Vec<f64>,
     v: Vec<f64>,
     idx: Vec<usize>,
+    /// Scratch vectors of the block solves.
+    su: Vec<f64>,
+    sv: Vec<f64>,
     delta: f64,
+    /// The one-block workspace of the coupled solve (all pairs' slices), kept between calls.
+    full: Option<Box<Workspace>>,
 }
 
 impl Workspace {
@@ -1421,7 +1607,10 @@ impl Workspace {
             u: vec![0.0; nn],
             v: vec![0.0; nn],
             idx: vec![0; nf],
+            su: vec![0.0; nf],
+            sv: vec![0.0; nf],
             delta: 0.0,
+            full: None,
         }
     }
 
@@ -1474,17 +1663,15 @@ impl Workspace {
                 if !chol(&mut self.lsub[..na * na], na) {
                     return Err("tooth-pair compliance block is not positive definite".into());
                 }
-                let mut uu = [0.0f64; 64];
-                let mut vv = [0.0f64; 64];
                 for i in 0..na {
-                    uu[i] = 1.0;
-                    vv[i] = self.gap[o + self.idx[i]];
+                    self.su[i] = 1.0;
+                    self.sv[i] = self.gap[o + self.idx[i]];
                 }
-                chol_solve(&self.lsub[..na * na], na, &mut uu[..na]);
-                chol_solve(&self.lsub[..na * na], na, &mut vv[..na]);
+                chol_solve(&self.lsub[..na * na], na, &mut self.su[..na]);
+                chol_solve(&self.lsub[..na * na], na, &mut self.sv[..na]);
                 for i in 0..na {
-                    self.u[o + self.idx[i]] = uu[i];
-                    self.v[o + self.idx[i]] = vv[i];
+                    self.u[o + self.idx[i]] = self.su[i];
+                    self.v[o + self.idx[i]] = self.sv[i];
                 }
             }
             for f in 0..nf {
@@ -1648,9 +1835,9 @@ impl Workspace {
         if !chol(&mut self.lsub[..k * k], k) {
             return 0.0;
         }
-        let mut u = [1.0f64; 64];
-        chol_solve(&self.lsub[..k * k], k, &mut u[..k]);
-        u[..k].iter().sum()
+        self.su[..k].iter_mut().for_each(|v| *v = 1.0);
+        chol_solve(&self.lsub[..k * k], k, &mut self.su[..k]);
+        self.su[..k].iter().sum()
     }
 }
 

@@ -400,16 +400,16 @@ fn ste_reads_fe_files_steel_and_nylon_mean_stiffness_vs_iso_c_gamma() {
     );
     // The rim coupling against its estimate from the same FE matrices by
     // tools/rim_coupling_estimate.py (uniform face, ideal flanks): coupled / independent
-    // 0.877 (measured 0.871).
+    // 0.874 (measured 0.871).
     assert!(
-        (ks_ideal / ks_ind / 0.877 - 1.0).abs() < 0.03,
+        (ks_ideal / ks_ind / 0.874 - 1.0).abs() < 0.03,
         "coupled / independent {:.4}",
         ks_ideal / ks_ind
     );
     assert!((ks_err - 1.0).abs() < 0.25, "steel {ks_err:.4}");
     assert!((ks_ideal - 1.0).abs() < 0.25, "steel ideal {ks_ideal:.4}");
 
-    // Nylon at the rig's 40 N m, C_c at 70 N m: +2.9 % (the Done-when item; +19.4 % with the
+    // Nylon at the rig's 40 N m, C_c at 70 N m: +2.9 % (the Done-when item; +21.1 % with the
     // pairs independent). Above steel's -10.2 % (ideal) because ISO scales c' linearly with
     // E, which is exact only between
     // elastically similar states (same w / E' and nu), and the Hertz part is not: a ~ sqrt(w R
@@ -542,7 +542,7 @@ fn neighbour_teeth_stiffen_the_rim_and_share_its_rotation() {
     // pitch point; -2.0 / -2.1 % with 2 / 3 each side), and the neighbours move with the rim:
     // under a pitch-point line load, 33 % of the loaded tooth's own body deflection (25 % at
     // +-2 pitches, 20 % at +-3), almost the same at every profile position of the neighbour
-    // (7.1-8.9e-12 m^2/N over its profile, whatever the load position), i.e. a rotation of the
+    // (within 7 % for this load; 16-18 % for a tip load), i.e. a rotation of the
     // rim about the bore rather than a bending of the neighbour. Reciprocity (Maxwell-Betti,
     // with B not A so only near) and the rotational symmetry of the ring give
     // C(+1)[i][j] ~ C(-1)[j][i].
@@ -654,6 +654,144 @@ fn rim_coupled_pairs_two_springs_closed_form() {
         }
         assert!(n1 > 0 && n2 > 0, "{n1} {n2}");
     }
+}
+
+/// A one-face-point tooth-compliance/1 document: body `cb`, contact `cc` everywhere, grid radii
+/// `radii`, optional neighbour matrices (2 x 2 over the radii).
+fn constant_file(
+    r: &Rig,
+    radii: [f64; 2],
+    cb: f64,
+    cc: f64,
+    neighbours: Option<serde_json::Value>,
+) -> serde_json::Value {
+    let b = r.geometry.face_width_m;
+    let rb = r.geometry.pinion.base_radius_m;
+    let roll = |rr: f64| ((rr * rr - rb * rb).sqrt() / rb).to_degrees();
+    let mut doc = serde_json::json!({
+        "format": "tooth-compliance/1",
+        "gear": {"teeth": 32, "module_m": 3.0788e-3, "pressure_angle_deg": 20.0,
+                 "face_width_m": b, "addendum_coeff": 1.0, "dedendum_coeff": 1.25,
+                 "profile_shift_coeff": 0.0},
+        "material": {"youngs_modulus_pa": r.pinion_material.youngs_modulus_pa,
+                     "poisson_ratio": r.pinion_material.poisson_ratio},
+        "points": [
+            {"id": 1, "roll_angle_deg": roll(radii[0]), "radius_m": radii[0], "face_position_m": 0.5 * b},
+            {"id": 2, "roll_angle_deg": roll(radii[1]), "radius_m": radii[1], "face_position_m": 0.5 * b}
+        ],
+        "body_compliance_m_per_n": [[cb, cb], [cb, cb]],
+        "contact": {"roll_angle_deg": [roll(radii[0]), roll(radii[1])], "line_load_n_per_m": 6.4e4,
+                    "compliance_m_per_n": [cc, cc], "method": "test-constant"},
+        "provenance": {"engine": "test", "version": "0", "deck": "-", "mesh": "-",
+                       "elements": 0, "dofs": 0, "created_utc": "2026-12-13T00:00:00Z"}
+    });
+    if let Some(nb) = neighbours {
+        doc["neighbour_body_compliance_m_per_n"] = nb;
+    }
+    doc
+}
+
+#[test]
+fn rim_coupling_orientation_older_pair_is_the_pinions_plus_one_neighbour() {
+    // Only the pinion couples, through a +1 matrix that is nonzero for a response at the
+    // high grid radius to a load at the low one: C(+1) = [[0, 0], [X, 0]], C(-1) = 0. In double
+    // contact the older pair (at m + npm, nearer the pinion tip) is the newer one's +1
+    // neighbour, so the coupling is s = (X f_old (1 - f_new) + 0) / 2 (bilinear weights of the
+    // two pairs' pinion radii on the grid, symmetrised with C(-1)^T = 0), and the position's
+    // stiffness 2 / (C + s) (closed form). Swapping +1 and -1 or older and newer would give
+    // X f_new (1 - f_old) / 2 instead, over 10 x smaller here.
+    let r = rig("thesis-steel-32-32.toml");
+    let g = &r.geometry;
+    let (cb, cc, xx) = (1.0e-9, 2.0e-11, 1.0e-9);
+    let model0 = SteModel::new(&r, &SteOptions::default()).unwrap();
+    let (ds, m_max, npm) = (model0.ds_m, model0.m_max, model0.positions_per_mesh);
+    let rp = |m: usize| g.radius_at(Wheel::Pinion, g.s_start_m + m as f64 * ds);
+    let (r1, r2) = (rp(0), rp(m_max));
+    let dir = tmp("coupling-orientation");
+    let (pp, pg) = (dir.join("p.json"), dir.join("g.json"));
+    let nb = serde_json::json!({"+1": [[0.0, 0.0], [xx, 0.0]], "-1": [[0.0, 0.0], [0.0, 0.0]]});
+    let fp = constant_file(&r, [r1, r2], cb, cc, Some(nb));
+    let rg = [
+        g.radius_at(Wheel::Gear, g.s_start_m + m_max as f64 * ds),
+        g.radius_at(Wheel::Gear, g.s_start_m),
+    ];
+    let fg = constant_file(&r, rg, cb, cc, None);
+    std::fs::write(&pp, serde_json::to_string(&fp).unwrap()).unwrap();
+    std::fs::write(&pg, serde_json::to_string(&fg).unwrap()).unwrap();
+    let rf = fe::rig_with_files(&r, &pp, &pg).unwrap();
+    let model = SteModel::new(&rf, &SteOptions::default()).unwrap();
+    assert!(model.rim_coupling);
+    assert!(
+        model.warnings.iter().any(|w| w.contains("only the pinion")),
+        "{:?}",
+        model.warnings
+    );
+    let res = model
+        .evaluate(rf.torque_nm(), &[], &EvalOptions::default())
+        .unwrap();
+    let c = 2.0 * cb + 2.0 * cc / g.face_width_m;
+    let scale = rf.file.compliance.stiffness_scale;
+    let frac = |rr: f64| (rr - r1) / (r2 - r1);
+    let mut n2 = 0;
+    for i in 0..npm {
+        let k = res.k_tangent_n_per_m[i];
+        let want = if i + npm <= m_max {
+            n2 += 1;
+            let (f_new, f_old) = (frac(rp(i)), frac(rp(i + npm)));
+            2.0 / (c + 0.5 * xx * f_old * (1.0 - f_new))
+        } else {
+            1.0 / c
+        } * scale;
+        assert!((k / want - 1.0).abs() < 1e-9, "position {i}: {k} vs {want}");
+    }
+    assert!(n2 > npm / 2, "{n2}");
+}
+
+#[test]
+fn rim_coupling_of_zero_changes_nothing_with_nonlinear_contact() {
+    // The coupled solve (all pairs as one block) with zero coupling matrices must give the
+    // independent solve's answer: here with the FE file's nonlinear contact table (Hertz
+    // deflection vs load), i.e. the secant fixed point and the tangent stiffness of the
+    // coupled path, against the block path, to round-off.
+    let (rs, run_s) = steel_run();
+    let mut file = run_s.file.clone();
+    for m in file
+        .neighbour_body_compliance_m_per_n
+        .iter_mut()
+        .flat_map(|m| m.values_mut())
+    {
+        m.iter_mut()
+            .for_each(|row| row.iter_mut().for_each(|v| *v = 0.0));
+    }
+    let dir = tmp("coupling-zero");
+    let p = dir.join("zero.json");
+    file.write(&p).unwrap();
+    let mut f = fe::rig_with_files(rs, &p, &p).unwrap().file;
+    f.compliance.contact = gearfe::gear::rig::ContactLaw::Nonlinear;
+    let rf = Rig::from_file(f, "", rs.path.as_deref()).unwrap();
+    let run = |independent_pairs: bool| {
+        let opts = SteOptions {
+            independent_pairs,
+            ..SteOptions::default()
+        };
+        let model = SteModel::new(&rf, &opts).unwrap();
+        assert!(!model.linear);
+        assert_eq!(model.rim_coupling, !independent_pairs);
+        model
+            .evaluate(rf.torque_nm(), &rf.all_effects(), &EvalOptions::default())
+            .unwrap()
+    };
+    let (a, b) = (run(false), run(true));
+    let (ka, kb) = (a.mean_stiffness(), b.mean_stiffness());
+    assert!((ka / kb - 1.0).abs() < 1e-8, "{ka} {kb}");
+    let worst = a
+        .approach_m
+        .iter()
+        .zip(&b.approach_m)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max);
+    let scale = b.approach_m.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    assert!(worst < 1e-8 * scale, "{worst} vs {scale}");
 }
 
 #[test]
@@ -801,8 +939,9 @@ fn section_mesh_area_equals_tooth_plus_rim_sector() {
         },
     )
     .unwrap();
-    // Far from the tooth the rim columns grow to one pitch, whose chords cut the circle: the
-    // polygon lacks (2 pi / z)^2 / 6 = 0.64 % of those columns' area.
+    // Far from the tooth the rim columns grow to about one pitch (the blended last one ~1.4),
+    // whose chords cut the circle: the polygon lacks theta^2 / 6 = 0.6-1.2 % of those columns'
+    // area (measured -0.56 % in all).
     let annulus = PI * (rf * rf - (rf - spec.rim_depth_m).powi(2));
     assert!(
         ((ring.area() - annulus - tooth) / (annulus + tooth)).abs() < 1e-2,
@@ -856,6 +995,16 @@ fn section_mesh_area_equals_tooth_plus_rim_sector() {
     let n_nodes = keys.len();
     keys.dedup();
     assert_eq!(keys.len(), n_nodes, "coincident nodes between the copies");
+    // Copies must leave plain rim to close the ring: 2 n + 1 < z.
+    let too_many = Section::build(
+        &p,
+        &SectionSpec {
+            rim_extra_pitches: f64::INFINITY,
+            neighbour_teeth: 16,
+            ..spec.clone()
+        },
+    );
+    assert!(too_many.is_err_and(|e| e.contains("at most 15")));
     // A copy's flank node sits where the tooth's rotated by its pitch offset does.
     let (off, map) = &nb.neighbours[1];
     let fl = nb.flank[3].1;

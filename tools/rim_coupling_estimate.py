@@ -8,7 +8,7 @@ every pair in contact loaded, uniform along the face: per roll position the pair
 matrix C (own = body + contact of both teeth; off-diagonal = both wheels' coupling), the mesh
 stiffness 1^T C^-1 1, averaged over one base pitch; with and without the off-diagonal terms.
 A check on the independent-pair static TE model, not a replacement for it.
-Usage: rim_coupling_estimate.py SUMMARY.json CONTACT_RATIO
+Usage: rim_coupling_estimate.py SUMMARY.json CONTACT_RATIO [TEETH (default 32; 1:1 pairs only)]
 """
 import json
 import sys
@@ -22,7 +22,8 @@ body = ll["body_m2_per_n"]
 cxi = ll["contact_roll_angle_deg"]
 cont = ll["contact_m2_per_n"]
 cp = ll["neighbour_coupling_m2_per_n"]
-pitch = 360.0 / 32.0
+z = int(sys.argv[3]) if len(sys.argv) > 3 else 32
+pitch = 360.0 / z  # angular pitch = base pitch in roll angle [deg]
 mid = 0.5 * (xi[0] + xi[-1])
 xs, xe = mid - 0.5 * eps * pitch, mid + 0.5 * eps * pitch
 
@@ -61,9 +62,11 @@ def own(x):
 
 
 def coupling(xa, xb):
-    # pinion: tooth ahead (+1) is further along the path
-    off_p = "+1" if xb > xa else "-1"
-    off_g = "-1" if xb > xa else "+1"
+    # Response of the tooth at xa to the load on the tooth at xb: the matrix of xa's offset
+    # from xb. On the pinion the tooth further along the path (larger roll) is the other's +1,
+    # on the gear (roll reversed) its -1.
+    off_p = "-1" if xb > xa else "+1"
+    off_g = "+1" if xb > xa else "-1"
     ga, gb = xs + xe - xa, xs + xe - xb
     return bilin(cp[off_p], xa, xb) + bilin(cp[off_g], ga, gb)
 

@@ -99,8 +99,8 @@ pub struct FeSpec {
     pub bc: CutFaceBc,
     /// Plain rim added on each side of the tooth's pitch sector, in pitches (see
     /// `SectionSpec::rim_extra_pitches`); the default `f64::INFINITY` is the closed full
-    /// ring (no cut faces, so `bc` does not apply), where the body compliance is converged:
-    /// a sector with roller cut faces stiffens the rim (-15 % at +-7 pi/z, docs/COMPLIANCE.md).
+    /// ring (no cut faces, so `bc` does not apply), the limit a sector approaches: a sector
+    /// with roller cut faces stiffens the rim (-15 % at +-7 pi/z, docs/COMPLIANCE.md).
     pub rim_extra_pitches: f64,
     /// Unloaded neighbour teeth meshed on each side of the 3D tooth (the 2D contact models
     /// have none); they give `BodyResult::cross`, which the file carries (+-1) for the static

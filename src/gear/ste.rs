@@ -425,6 +425,7 @@ impl SteModel {
         }
         // Rim coupling of adjacent pairs (pairs one base pitch apart: m and m + npm).
         let mut coupling = [Vec::new(), Vec::new()];
+        let mut warnings = comp.warnings.clone();
         if m_max >= npm {
             let pts_at = |wheel: Wheel, mi: usize| -> Vec<FlankPoint> {
                 let r = g.radius_at(wheel, g.s_start_m + mi as f64 * ds);
@@ -444,7 +445,15 @@ impl SteModel {
                 let n_m = m_max + 1 - npm;
                 let mut tab = vec![0.0; n_m * nf * nf];
                 let (mut fwd, mut rev) = (vec![0.0; nf * nf], vec![0.0; nf * nf]);
-                let mut ok = true;
+                let p0 = pts_at(wheel, 0);
+                let has = [1, -1].map(|o| src.neighbour_matrix(o, &p0, &p0, &mut fwd));
+                if has[0] != has[1] {
+                    warnings.push(format!(
+                        "{} compliance has the rim coupling of one neighbour only; it is not used for this wheel",
+                        wheel.as_str()
+                    ));
+                }
+                let mut ok = has[0] && has[1];
                 for mi in 0..n_m {
                     let (pa, pb) = (pts_at(wheel, mi), pts_at(wheel, mi + npm));
                     // The older pair's tooth is the newer one's neighbour on the side where the
@@ -454,11 +463,11 @@ impl SteModel {
                     } else {
                         -1
                     };
-                    ok &= src.neighbour_matrix(off, &pb, &pa, &mut fwd);
-                    ok &= src.neighbour_matrix(-off, &pa, &pb, &mut rev);
                     if !ok {
                         break;
                     }
+                    ok &= src.neighbour_matrix(off, &pb, &pa, &mut fwd);
+                    ok &= src.neighbour_matrix(-off, &pa, &pb, &mut rev);
                     let blk = &mut tab[mi * nf * nf..(mi + 1) * nf * nf];
                     for i in 0..nf {
                         for j in 0..nf {
@@ -472,7 +481,16 @@ impl SteModel {
             }
         }
         let rim_coupling = coupling.iter().any(|c| !c.is_empty());
-        let warnings = comp.warnings.clone();
+        if coupling.iter().any(|c| c.is_empty()) && rim_coupling {
+            let (with, without) = if coupling[0].is_empty() {
+                ("gear", "pinion")
+            } else {
+                ("pinion", "gear")
+            };
+            warnings.push(format!(
+                "only the {with}'s compliance carries the rim coupling: the pairs are coupled through the {with}'s rim, not the {without}'s"
+            ));
+        }
         Ok(SteModel {
             geometry: g,
             compliance: comp,

@@ -497,9 +497,18 @@ impl Section {
         }
         let ring_pitches = 0.5 * (w.teeth as f64 - 1.0);
         let nn = spec.neighbour_teeth;
+        // The copies must leave plain rim between them at the back of the gear (2 nn + 1 < z),
+        // where the ring closes.
+        if nn > 0 && 2 * nn + 1 >= w.teeth as usize {
+            return Err(format!(
+                "{nn} neighbour teeth each side: at most {} for {} teeth (plain rim must close the ring)",
+                (w.teeth as usize).saturating_sub(2) / 2,
+                w.teeth
+            ));
+        }
         if nn as f64 > spec.rim_extra_pitches.min(ring_pitches).floor() {
             return Err(format!(
-                "{nn} neighbour teeth each side need at least {nn} extra rim pitches (and at most (z - 1)/2)"
+                "{nn} neighbour teeth each side need at least {nn} extra rim pitches each side (--rim-extra-pitches; or --neighbour-teeth 0)"
             ));
         }
         if nn > 0 {
@@ -570,8 +579,8 @@ impl Section {
             let extra = spec.rim_extra_pitches.min(ring_pitches) - nn as f64;
             let ext = extra * 2.0 * half_pitch;
             let start = half_pitch * (1.0 + 2.0 * nn as f64);
-            // Columns a quarter pitch wide next to the tooth's sector, growing by 1.2 up to one
-            // pitch, at any refinement: far from the load only the rows (shared with the
+            // Columns a quarter pitch wide next to the tooth's sector, growing by 1.2 up to about
+            // one pitch (the last one blended, up to ~1.5), at any refinement: far from the load only the rows (shared with the
             // central rim) refine. Measured on the thesis tooth: four columns per pitch all
             // round the ring (3.4 x the DOFs) move the body compliance by 0.015 %.
             let offs = graded(ext, 0.5 * half_pitch, 1.2, 2.0 * half_pitch);

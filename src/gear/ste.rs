@@ -345,7 +345,17 @@ impl SteModel {
             )));
         }
         let mut m = SteModel::with_compliance(g, comp, npm, nf)?;
-        m.rim_coupling &= !opts.independent_pairs;
+        if opts.independent_pairs {
+            m.rim_coupling = false;
+            // The coupling remarks of `with_compliance` no longer apply.
+            m.warnings.retain(|w| !w.contains("rim coupling"));
+        }
+        if m.rim_coupling && m.geometry.contact_ratio > 2.0 {
+            m.warnings.push(format!(
+                "contact ratio {:.3} > 2: pairs two meshes apart are not coupled through the rim (adjacent pairs are)",
+                m.geometry.contact_ratio
+            ));
+        }
         m.method = rig.file.solver.method;
         if m.rim_coupling && m.method == SolverMethod::Simplex {
             m.warnings.push(

@@ -748,6 +748,54 @@ fn rim_coupling_orientation_older_pair_is_the_pinions_plus_one_neighbour() {
 }
 
 #[test]
+fn rim_coupling_orientation_older_pair_is_the_gears_minus_one_neighbour() {
+    // The gear's mirror of the test above: only the gear couples. Along the path the gear's
+    // radius falls, so the older pair's gear tooth (at m + npm, nearer the gear root) is the
+    // newer one's -1 neighbour. With C(-1) = [[0, X], [0, 0]] on the gear grid [low, high]
+    // radius and C(+1) = 0, s = X (1 - g_old) g_new / 2 (g = fraction on the gear grid) and the
+    // position's stiffness 2 / (C + s) (closed form); a swap gives X (1 - g_new) g_old / 2.
+    let r = rig("thesis-steel-32-32.toml");
+    let g = &r.geometry;
+    let (cb, cc, xx) = (1.0e-9, 2.0e-11, 1.0e-9);
+    let model0 = SteModel::new(&r, &SteOptions::default()).unwrap();
+    let (ds, m_max, npm) = (model0.ds_m, model0.m_max, model0.positions_per_mesh);
+    let rp = |m: usize| g.radius_at(Wheel::Pinion, g.s_start_m + m as f64 * ds);
+    let rgear = |m: usize| g.radius_at(Wheel::Gear, g.s_start_m + m as f64 * ds);
+    let (g1, g2) = (rgear(m_max), rgear(0));
+    assert!(g2 > g1);
+    let dir = tmp("coupling-orientation-gear");
+    let (pp, pg) = (dir.join("p.json"), dir.join("g.json"));
+    let nb = serde_json::json!({"+1": [[0.0, 0.0], [0.0, 0.0]], "-1": [[0.0, xx], [0.0, 0.0]]});
+    let fp = constant_file(&r, [rp(0), rp(m_max)], cb, cc, None);
+    let fg = constant_file(&r, [g1, g2], cb, cc, Some(nb));
+    std::fs::write(&pp, serde_json::to_string(&fp).unwrap()).unwrap();
+    std::fs::write(&pg, serde_json::to_string(&fg).unwrap()).unwrap();
+    let rf = fe::rig_with_files(&r, &pp, &pg).unwrap();
+    let model = SteModel::new(&rf, &SteOptions::default()).unwrap();
+    assert!(model.rim_coupling);
+    assert!(model.warnings.iter().any(|w| w.contains("only the gear")));
+    let res = model
+        .evaluate(rf.torque_nm(), &[], &EvalOptions::default())
+        .unwrap();
+    let c = 2.0 * cb + 2.0 * cc / g.face_width_m;
+    let scale = rf.file.compliance.stiffness_scale;
+    let frac = |rr: f64| (rr - g1) / (g2 - g1);
+    let mut n2 = 0;
+    for i in 0..npm {
+        let k = res.k_tangent_n_per_m[i];
+        let want = if i + npm <= m_max {
+            n2 += 1;
+            let (g_new, g_old) = (frac(rgear(i)), frac(rgear(i + npm)));
+            2.0 / (c + 0.5 * xx * (1.0 - g_old) * g_new)
+        } else {
+            1.0 / c
+        } * scale;
+        assert!((k / want - 1.0).abs() < 1e-9, "position {i}: {k} vs {want}");
+    }
+    assert!(n2 > npm / 2, "{n2}");
+}
+
+#[test]
 fn rim_coupling_of_zero_changes_nothing_with_nonlinear_contact() {
     // The coupled solve (all pairs as one block) with zero coupling matrices must give the
     // independent solve's answer: here with the FE file's nonlinear contact table (Hertz

@@ -348,6 +348,19 @@ fn with_contact_at(r: &Rig, run: &WheelRun, w: f64, tag: &str, path: &Path) -> W
     out
 }
 
+/// The 3D body compliance of `r`'s pinion with `spec`.
+fn pinion_body(r: &Rig, spec: &FeSpec) -> fe::BodyResult {
+    fe::body_compliance(
+        &r.geometry,
+        Wheel::Pinion,
+        &r.pinion_material,
+        spec,
+        "body",
+        &|_| {},
+    )
+    .unwrap()
+}
+
 fn plane_modulus(m: &gearfe::gear::rig::Material) -> f64 {
     m.youngs_modulus_pa / (1.0 - m.poisson_ratio.powi(2))
 }
@@ -398,9 +411,10 @@ fn ste_reads_fe_files_steel_and_nylon_mean_stiffness_vs_iso_c_gamma() {
     eprintln!(
         "steel / ISO: errors {ks_err:.4}, ideal {ks_ideal:.4}, ideal independent pairs {ks_ind:.4}"
     );
-    // The rim coupling against its estimate from the same FE matrices by
-    // tools/rim_coupling_estimate.py (uniform face, ideal flanks): coupled / independent
-    // 0.874 (measured 0.871).
+    // The rim coupling against its estimate from the same FE matrices by a separate
+    // implementation, tools/rim_coupling_estimate.py (uniform face, ideal flanks, run on the
+    // summary JSON of `gearfe compliance decks/rigs/thesis-steel-32-32.toml` with contact
+    // ratio 1.668): coupled / independent 0.874 (the STE: 0.871).
     assert!(
         (ks_ideal / ks_ind / 0.874 - 1.0).abs() < 0.03,
         "coupled / independent {:.4}",
@@ -507,16 +521,7 @@ fn body_compliance_of_a_rim_sector_converges_to_the_full_ring() {
             neighbour_teeth: 0,
             ..FeSpec::default()
         };
-        fe::body_compliance(
-            &r.geometry,
-            Wheel::Pinion,
-            &r.pinion_material,
-            &spec,
-            "rim",
-            &|_| {},
-        )
-        .unwrap()
-        .line_load_compliance(2)
+        pinion_body(&r, &spec).line_load_compliance(2)
     };
     let ring = body(f64::INFINITY);
     let (s3, s8, s12) = (body(3.0), body(8.0), body(12.0));
@@ -552,15 +557,7 @@ fn neighbour_teeth_stiffen_the_rim_and_share_its_rotation() {
             neighbour_teeth: nb,
             ..FeSpec::default()
         };
-        fe::body_compliance(
-            &r.geometry,
-            Wheel::Pinion,
-            &r.pinion_material,
-            &spec,
-            "nb",
-            &|_| {},
-        )
-        .unwrap()
+        pinion_body(&r, &spec)
     };
     let (b0, b1) = (body(0), body(1));
     assert!(b0.cross.is_empty());
@@ -691,38 +688,41 @@ fn constant_file(
     doc
 }
 
-#[test]
-fn rim_coupling_orientation_older_pair_is_the_pinions_plus_one_neighbour() {
-    // Only the pinion couples, through a +1 matrix that is nonzero for a response at the
-    // high grid radius to a load at the low one: C(+1) = [[0, 0], [X, 0]], C(-1) = 0. In double
-    // contact the older pair (at m + npm, nearer the pinion tip) is the newer one's +1
-    // neighbour, so the coupling is s = (X f_old (1 - f_new) + 0) / 2 (bilinear weights of the
-    // two pairs' pinion radii on the grid, symmetrised with C(-1)^T = 0), and the position's
-    // stiffness 2 / (C + s) (closed form). Swapping +1 and -1 or older and newer would give
-    // X f_new (1 - f_old) / 2 instead, over 10 x smaller here.
+/// Only `wheel` couples, through its `key` matrix with the single entry X at (response grid
+/// index, load grid index) `entry`, the other offset zero; both wheels' grids span their path
+/// radii, low to high. In double contact at position i (pairs at m = i and the older at
+/// m + npm) the coupling is X w(entry.0, f_old) w(entry.1, f_new) / 2 (bilinear weights on the
+/// coupled wheel's grid, symmetrised with a zero transpose) and the stiffness 2 / (C + s);
+/// single contact 1 / C (closed form), to 1e-9 at every position.
+fn check_one_sided_coupling(wheel: Wheel, key: &str, entry: (usize, usize)) {
     let r = rig("thesis-steel-32-32.toml");
     let g = &r.geometry;
     let (cb, cc, xx) = (1.0e-9, 2.0e-11, 1.0e-9);
     let model0 = SteModel::new(&r, &SteOptions::default()).unwrap();
     let (ds, m_max, npm) = (model0.ds_m, model0.m_max, model0.positions_per_mesh);
-    let rp = |m: usize| g.radius_at(Wheel::Pinion, g.s_start_m + m as f64 * ds);
-    let (r1, r2) = (rp(0), rp(m_max));
-    let dir = tmp("coupling-orientation");
-    let (pp, pg) = (dir.join("p.json"), dir.join("g.json"));
-    let nb = serde_json::json!({"+1": [[0.0, 0.0], [xx, 0.0]], "-1": [[0.0, 0.0], [0.0, 0.0]]});
-    let fp = constant_file(&r, [r1, r2], cb, cc, Some(nb));
-    let rg = [
-        g.radius_at(Wheel::Gear, g.s_start_m + m_max as f64 * ds),
-        g.radius_at(Wheel::Gear, g.s_start_m),
-    ];
-    let fg = constant_file(&r, rg, cb, cc, None);
-    std::fs::write(&pp, serde_json::to_string(&fp).unwrap()).unwrap();
-    std::fs::write(&pg, serde_json::to_string(&fg).unwrap()).unwrap();
-    let rf = fe::rig_with_files(&r, &pp, &pg).unwrap();
+    let rad = |w: Wheel, m: usize| g.radius_at(w, g.s_start_m + m as f64 * ds);
+    let grid = |w: Wheel| {
+        let (a, b) = (rad(w, 0), rad(w, m_max));
+        [a.min(b), a.max(b)]
+    };
+    let mut m = [[0.0; 2]; 2];
+    m[entry.0][entry.1] = xx;
+    let other = if key == "+1" { "-1" } else { "+1" };
+    let nb = serde_json::json!({ key: m, other: [[0.0, 0.0], [0.0, 0.0]] });
+    let dir = tmp(&format!("coupling-orientation-{}", wheel.as_str()));
+    let mut paths = Vec::new();
+    for w in [Wheel::Pinion, Wheel::Gear] {
+        let doc = constant_file(&r, grid(w), cb, cc, (w == wheel).then(|| nb.clone()));
+        let p = dir.join(format!("{}.json", w.as_str()));
+        std::fs::write(&p, serde_json::to_string(&doc).unwrap()).unwrap();
+        paths.push(p);
+    }
+    let rf = fe::rig_with_files(&r, &paths[0], &paths[1]).unwrap();
     let model = SteModel::new(&rf, &SteOptions::default()).unwrap();
     assert!(model.rim_coupling);
+    let only = format!("only the {}", wheel.as_str());
     assert!(
-        model.warnings.iter().any(|w| w.contains("only the pinion")),
+        model.warnings.iter().any(|w| w.contains(&only)),
         "{:?}",
         model.warnings
     );
@@ -731,14 +731,22 @@ fn rim_coupling_orientation_older_pair_is_the_pinions_plus_one_neighbour() {
         .unwrap();
     let c = 2.0 * cb + 2.0 * cc / g.face_width_m;
     let scale = rf.file.compliance.stiffness_scale;
-    let frac = |rr: f64| (rr - r1) / (r2 - r1);
+    let [lo, hi] = grid(wheel);
+    let weight = |index: usize, m: usize| {
+        let f = (rad(wheel, m) - lo) / (hi - lo);
+        if index == 0 {
+            1.0 - f
+        } else {
+            f
+        }
+    };
     let mut n2 = 0;
     for i in 0..npm {
         let k = res.k_tangent_n_per_m[i];
         let want = if i + npm <= m_max {
             n2 += 1;
-            let (f_new, f_old) = (frac(rp(i)), frac(rp(i + npm)));
-            2.0 / (c + 0.5 * xx * f_old * (1.0 - f_new))
+            let sc = 0.5 * xx * weight(entry.0, i + npm) * weight(entry.1, i);
+            2.0 / (c + sc)
         } else {
             1.0 / c
         } * scale;
@@ -748,51 +756,21 @@ fn rim_coupling_orientation_older_pair_is_the_pinions_plus_one_neighbour() {
 }
 
 #[test]
+fn rim_coupling_orientation_older_pair_is_the_pinions_plus_one_neighbour() {
+    // Only the pinion couples: C(+1) = [[0, 0], [X, 0]] (a response at the high grid radius to
+    // a load at the low one). The older pair (nearer the pinion tip) is the newer one's +1
+    // neighbour, so s = X f_old (1 - f_new) / 2; swapping +1 and -1, older and newer, or
+    // response and load gives X f_new (1 - f_old) / 2, ~18 x smaller (the stiffness 6-9 %).
+    check_one_sided_coupling(Wheel::Pinion, "+1", (1, 0));
+}
+
+#[test]
 fn rim_coupling_orientation_older_pair_is_the_gears_minus_one_neighbour() {
-    // The gear's mirror of the test above: only the gear couples. Along the path the gear's
-    // radius falls, so the older pair's gear tooth (at m + npm, nearer the gear root) is the
-    // newer one's -1 neighbour. With C(-1) = [[0, X], [0, 0]] on the gear grid [low, high]
-    // radius and C(+1) = 0, s = X (1 - g_old) g_new / 2 (g = fraction on the gear grid) and the
-    // position's stiffness 2 / (C + s) (closed form); a swap gives X (1 - g_new) g_old / 2.
-    let r = rig("thesis-steel-32-32.toml");
-    let g = &r.geometry;
-    let (cb, cc, xx) = (1.0e-9, 2.0e-11, 1.0e-9);
-    let model0 = SteModel::new(&r, &SteOptions::default()).unwrap();
-    let (ds, m_max, npm) = (model0.ds_m, model0.m_max, model0.positions_per_mesh);
-    let rp = |m: usize| g.radius_at(Wheel::Pinion, g.s_start_m + m as f64 * ds);
-    let rgear = |m: usize| g.radius_at(Wheel::Gear, g.s_start_m + m as f64 * ds);
-    let (g1, g2) = (rgear(m_max), rgear(0));
-    assert!(g2 > g1);
-    let dir = tmp("coupling-orientation-gear");
-    let (pp, pg) = (dir.join("p.json"), dir.join("g.json"));
-    let nb = serde_json::json!({"+1": [[0.0, 0.0], [0.0, 0.0]], "-1": [[0.0, xx], [0.0, 0.0]]});
-    let fp = constant_file(&r, [rp(0), rp(m_max)], cb, cc, None);
-    let fg = constant_file(&r, [g1, g2], cb, cc, Some(nb));
-    std::fs::write(&pp, serde_json::to_string(&fp).unwrap()).unwrap();
-    std::fs::write(&pg, serde_json::to_string(&fg).unwrap()).unwrap();
-    let rf = fe::rig_with_files(&r, &pp, &pg).unwrap();
-    let model = SteModel::new(&rf, &SteOptions::default()).unwrap();
-    assert!(model.rim_coupling);
-    assert!(model.warnings.iter().any(|w| w.contains("only the gear")));
-    let res = model
-        .evaluate(rf.torque_nm(), &[], &EvalOptions::default())
-        .unwrap();
-    let c = 2.0 * cb + 2.0 * cc / g.face_width_m;
-    let scale = rf.file.compliance.stiffness_scale;
-    let frac = |rr: f64| (rr - g1) / (g2 - g1);
-    let mut n2 = 0;
-    for i in 0..npm {
-        let k = res.k_tangent_n_per_m[i];
-        let want = if i + npm <= m_max {
-            n2 += 1;
-            let (g_new, g_old) = (frac(rgear(i)), frac(rgear(i + npm)));
-            2.0 / (c + 0.5 * xx * (1.0 - g_old) * g_new)
-        } else {
-            1.0 / c
-        } * scale;
-        assert!((k / want - 1.0).abs() < 1e-9, "position {i}: {k} vs {want}");
-    }
-    assert!(n2 > npm / 2, "{n2}");
+    // The gear's mirror: along the path the gear's radius falls, so the older pair's gear
+    // tooth (nearer the gear root) is the newer one's -1 neighbour. C(-1) = [[0, X], [0, 0]]
+    // (a response at the low radius to a load at the high one): s = X (1 - g_old) g_new / 2;
+    // a swap gives X (1 - g_new) g_old / 2.
+    check_one_sided_coupling(Wheel::Gear, "-1", (0, 1));
 }
 
 #[test]

@@ -256,17 +256,29 @@ pub fn run(args: &ComplianceArgs) -> Result<Outcome, CliError> {
         );
         let b = &run.body;
         let np = b.deck.n_profile;
-        for (off, _) in &b.cross {
-            // Line-load coupling over the profile positions, as a fraction of this tooth's
-            // own body compliance at the load position.
+        // Line-load coupling of each meshed neighbour [response position][load position]
+        // [m^2/N], for the text (as % of this tooth's own body compliance at the load
+        // position) and the JSON.
+        let coupling: Vec<(i32, Vec<Vec<f64>>)> = b
+            .cross
+            .iter()
+            .map(|(off, _)| {
+                let m = (0..np)
+                    .map(|r| {
+                        (0..np)
+                            .map(|a| b.cross_line_load(*off, r, a).unwrap_or(f64::NAN))
+                            .collect()
+                    })
+                    .collect();
+                (*off, m)
+            })
+            .collect();
+        for (off, m) in &coupling {
             let rows: Vec<String> = (0..np)
                 .map(|a| {
                     let own = b.line_load_compliance(a);
                     let v: Vec<String> = (0..np)
-                        .map(|r| {
-                            let c = b.cross_line_load(*off, r, a).unwrap_or(f64::NAN);
-                            format!("{:.1}", 100.0 * c / own)
-                        })
+                        .map(|r| format!("{:.1}", 100.0 * m[r][a] / own))
                         .collect();
                     v.join(" ")
                 })
@@ -304,19 +316,9 @@ pub fn run(args: &ComplianceArgs) -> Result<Outcome, CliError> {
         // Line-load quantities by profile position (root -> tip), for users' own load-sharing
         // checks: this tooth's body and contact compliance and, with --neighbour-teeth, each
         // neighbour's [response position][load position] coupling.
-        let coupling: serde_json::Map<String, serde_json::Value> = b
-            .cross
+        let coupling: serde_json::Map<String, serde_json::Value> = coupling
             .iter()
-            .map(|(off, _)| {
-                let m: Vec<Vec<f64>> = (0..np)
-                    .map(|r| {
-                        (0..np)
-                            .map(|a| b.cross_line_load(*off, r, a).unwrap_or(f64::NAN))
-                            .collect()
-                    })
-                    .collect();
-                (format!("{off:+}"), serde_json::json!(m))
-            })
+            .map(|(off, m)| (format!("{off:+}"), serde_json::json!(m)))
             .collect();
         summary.insert(
             run.wheel.as_str().into(),

@@ -505,6 +505,29 @@ mod tests {
     }
 
     #[test]
+    fn neighbour_coupling_is_checked_and_round_trips() {
+        let mut d = sample();
+        let m = vec![vec![1e-11; 4]; 4];
+        let mut nb = std::collections::BTreeMap::new();
+        nb.insert("+1".to_string(), m.clone());
+        d.neighbour_body_compliance_m_per_n = Some(nb.clone());
+        let (back, _) = ToothComplianceFile::parse(Path::new("c.json"), &d.to_json()).unwrap();
+        assert_eq!(back.neighbour_body_compliance_m_per_n, Some(nb.clone()));
+        // A key other than +1 / -1, and a wrong size, are errors naming the key and its line.
+        let mut bad = d.clone();
+        bad.neighbour_body_compliance_m_per_n = Some([("+2".to_string(), m.clone())].into());
+        let e = ToothComplianceFile::parse(Path::new("c.json"), &bad.to_json()).unwrap_err();
+        assert!(e.message.contains("\"+2\""), "{e}");
+        assert!(e.line > 1);
+        let mut bad = d.clone();
+        let mut short = nb;
+        short.get_mut("+1").unwrap().pop();
+        bad.neighbour_body_compliance_m_per_n = Some(short);
+        let e = ToothComplianceFile::parse(Path::new("c.json"), &bad.to_json()).unwrap_err();
+        assert!(e.message.contains("4 x 4"), "{e}");
+    }
+
+    #[test]
     fn extra_keys_are_ignored() {
         let text = sample()
             .to_json()

@@ -143,7 +143,7 @@ impl FeSpec {
     }
     /// Whether the rim of wheel `w` is the closed full ring.
     pub fn full_ring(&self, w: &WheelGeometry) -> bool {
-        self.rim_extra_pitches >= 0.5 * (w.teeth as f64 - 1.0) - 1e-9
+        super::tooth::closes_ring(w.teeth, self.rim_extra_pitches)
     }
     /// The rim model in words, for deck headers.
     pub fn rim_label(&self, w: &WheelGeometry) -> String {
@@ -626,22 +626,18 @@ impl BodyResult {
     /// Body compliance per unit face width under a uniform line load at profile position a
     /// (every strip loaded with its share, face-averaged deflection) [m^2/N].
     pub fn line_load_compliance(&self, a: usize) -> f64 {
-        let nf = self.deck.n_face;
-        let b = self.deck.profile.wheel.face_width_m;
-        let trib = b / nf as f64;
-        let mut s = 0.0;
-        for fi in 0..nf {
-            for fj in 0..nf {
-                s += self.at(a * nf + fi, a * nf + fj) * trib * (trib / b);
-            }
-        }
-        s
+        self.line_load_of(&self.c, a, a)
     }
     /// Line-load coupling to neighbour `offset` [m^2/N]: face-averaged deflection of its
     /// profile position `a_resp` under a uniform line load at this tooth's position `a_load`
     /// (None without that neighbour).
     pub fn cross_line_load(&self, offset: i32, a_resp: usize, a_load: usize) -> Option<f64> {
         let c = &self.cross.iter().find(|(o, _)| *o == offset)?.1;
+        Some(self.line_load_of(c, a_resp, a_load))
+    }
+    /// Every strip at profile position `a_load` loaded with its share of a unit line load,
+    /// the face-averaged response at `a_resp`, of the n x n matrix `c` [m^2/N].
+    fn line_load_of(&self, c: &[f64], a_resp: usize, a_load: usize) -> f64 {
         let (n, nf) = (self.n(), self.deck.n_face);
         let b = self.deck.profile.wheel.face_width_m;
         let trib = b / nf as f64;
@@ -651,7 +647,7 @@ impl BodyResult {
                 s += c[(a_resp * nf + fi) * n + a_load * nf + fj] * trib * (trib / b);
             }
         }
-        Some(s)
+        s
     }
 }
 
@@ -697,43 +693,36 @@ pub fn body_compliance(
     let mut c = vec![0.0; n * n];
     // Response (in the force direction) of B_i for the load solved in `u`; `mirror` reads
     // the face-mirrored points.
-    let resp = |u: &[f64], i: usize, mirror: bool| -> f64 {
-        let pi = &deck.points[i];
-        let ii = if mirror {
-            pi.profile * nf + (nf - 1 - pi.strip)
-        } else {
-            i
-        };
-        let pb = &deck.points[ii];
-        let mut d = 0.0;
-        for &(gb, wt) in &pb.grid_b {
-            let v = sys.uxy(u, gb);
-            d += wt * (v[0] * pi.normal[0] + v[1] * pi.normal[1]);
-        }
-        d / MM // mm/N -> m/N
-    };
-    // The same at a neighbour tooth: its B_i is the copy of B_i, its normal the rotated one.
+    // Response of B_i in its force direction for the load solved in `u`; `mirror` reads the
+    // face-mirrored point; `copy` = (pitch offset, node map) reads the same point on a
+    // neighbour tooth (the copy of B_i, the normal rotated with the copy).
     let n2 = deck.section.nodes.len() as u32;
     let half_pitch = PI / deck.profile.wheel.teeth as f64;
-    let resp_nb = |u: &[f64], i: usize, mirror: bool, off: i32, map: &[usize]| -> f64 {
+    let resp = |u: &[f64], i: usize, mirror: bool, copy: Option<(i32, &[usize])>| -> f64 {
         let pi = &deck.points[i];
         let ii = if mirror {
             pi.profile * nf + (nf - 1 - pi.strip)
         } else {
             i
         };
-        let d = off as f64 * 2.0 * half_pitch;
+        let d = copy.map_or(0.0, |(off, _)| off as f64 * 2.0 * half_pitch);
         let nrm = [
             pi.normal[0] * d.cos() + pi.normal[1] * d.sin(),
             pi.normal[1] * d.cos() - pi.normal[0] * d.sin(),
         ];
         let mut s = 0.0;
         for &(gb, wt) in &deck.points[ii].grid_b {
-            let (layer, node) = ((gb - 1) / n2, (gb - 1) % n2);
-            let v = sys.uxy(u, layer * n2 + map[node as usize] as u32 + 1);
+            let g = match copy {
+                Some((_, map)) => {
+                    let (layer, node) = ((gb - 1) / n2, (gb - 1) % n2);
+                    layer * n2 + map[node as usize] as u32 + 1
+                }
+                None => gb,
+            };
+            let v = sys.uxy(u, g);
             s += wt * (v[0] * nrm[0] + v[1] * nrm[1]);
         }
-        s / MM
+        s / MM // mm/N -> m/N
     };
     let mut cross: Vec<(i32, Vec<f64>)> = deck
         .section
@@ -746,19 +735,18 @@ pub fn body_compliance(
         let pj = &deck.points[j];
         let jm = pj.profile * nf + (nf - 1 - pj.strip);
         let mirrored = spec.use_symmetry && jm != j;
-        for i in 0..n {
-            c[i * n + j] = resp(u, i, false);
-        }
-        if mirrored {
+        let copies = std::iter::once((None, &mut c)).chain(
+            deck.section
+                .neighbours
+                .iter()
+                .zip(cross.iter_mut())
+                .map(|((off, map), (_, cx))| (Some((*off, map.as_slice())), cx)),
+        );
+        for (copy, out) in copies {
             for i in 0..n {
-                c[i * n + jm] = resp(u, i, true);
-            }
-        }
-        for ((off, map), (_, cx)) in deck.section.neighbours.iter().zip(cross.iter_mut()) {
-            for i in 0..n {
-                cx[i * n + j] = resp_nb(u, i, false, *off, map);
+                out[i * n + j] = resp(u, i, false, copy);
                 if mirrored {
-                    cx[i * n + jm] = resp_nb(u, i, true, *off, map);
+                    out[i * n + jm] = resp(u, i, true, copy);
                 }
             }
         }

@@ -299,6 +299,8 @@ pub struct SteModel {
     coupling: [Vec<f64>; 2],
     /// Whether the exact solve couples adjacent pairs through `coupling`.
     pub rim_coupling: bool,
+    /// The remarks on the coupling among `warnings` (dropped when it is switched off).
+    coupling_warnings: Vec<String>,
     radius: [Vec<f64>; 2],
     hertz: [Vec<HertzCtx>; 2],
     pub linear: bool,
@@ -348,7 +350,8 @@ impl SteModel {
         if opts.independent_pairs {
             m.rim_coupling = false;
             // The coupling remarks of `with_compliance` no longer apply.
-            m.warnings.retain(|w| !w.contains("rim coupling"));
+            let notes = std::mem::take(&mut m.coupling_warnings);
+            m.warnings.retain(|w| !notes.contains(w));
         }
         if m.rim_coupling && m.geometry.contact_ratio > 2.0 {
             m.warnings.push(format!(
@@ -435,7 +438,7 @@ impl SteModel {
         }
         // Rim coupling of adjacent pairs (pairs one base pitch apart: m and m + npm).
         let mut coupling = [Vec::new(), Vec::new()];
-        let mut warnings = comp.warnings.clone();
+        let mut coupling_warnings = Vec::new();
         if m_max >= npm {
             let pts_at = |wheel: Wheel, mi: usize| -> Vec<FlankPoint> {
                 let r = g.radius_at(wheel, g.s_start_m + mi as f64 * ds);
@@ -458,7 +461,7 @@ impl SteModel {
                 let p0 = pts_at(wheel, 0);
                 let has = [1, -1].map(|o| src.neighbour_matrix(o, &p0, &p0, &mut fwd));
                 if has[0] != has[1] {
-                    warnings.push(format!(
+                    coupling_warnings.push(format!(
                         "{} compliance has the rim coupling of one neighbour only; it is not used for this wheel",
                         wheel.as_str()
                     ));
@@ -497,10 +500,16 @@ impl SteModel {
             } else {
                 ("pinion", "gear")
             };
-            warnings.push(format!(
+            coupling_warnings.push(format!(
                 "only the {with}'s compliance carries the rim coupling: the pairs are coupled through the {with}'s rim, not the {without}'s"
             ));
         }
+        let warnings: Vec<String> = comp
+            .warnings
+            .iter()
+            .chain(&coupling_warnings)
+            .cloned()
+            .collect();
         Ok(SteModel {
             geometry: g,
             compliance: comp,
@@ -523,6 +532,7 @@ impl SteModel {
             stiffness_scale: 1.0,
             youngs_pa: [210e9, 210e9],
             warnings,
+            coupling_warnings,
         })
     }
 
@@ -1139,47 +1149,15 @@ impl SteModel {
             }
             return ws.active_set(nb, nf, load, warm);
         }
-        // Nonlinear contact: fixed point on the secant contact compliance.
-        let mut x_old = vec![0.0; nb * nf];
-        let mut total_it = 0;
-        let mut warm_v: Option<Vec<f64>> = warm.map(|w| w.to_vec());
-        // Start with the loads spread evenly.
-        for b in 0..nb {
-            for f in 0..nf {
-                x_old[b * nf + f] = load / (nb * nf) as f64;
-            }
-        }
+        // Nonlinear contact: secant fixed point, one block per pair.
         let mut mat = vec![0.0; nf * nf];
-        for _outer in 0..60 {
+        let mut fill = |w: &mut Workspace, x: &[f64], tangent: bool| {
             for (b, bd) in blocks.iter().enumerate() {
-                self.block_matrix(bd, comp, tab, &x_old[b * nf..(b + 1) * nf], false, &mut mat);
-                ws.set_block(b, &mat, None);
+                self.block_matrix(bd, comp, tab, &x[b * nf..(b + 1) * nf], tangent, &mut mat);
+                w.set_block(b, &mat, None);
             }
-            let (_d, _k, it) = ws.active_set(nb, nf, load, warm_v.as_deref())?;
-            total_it += it;
-            let diff = ws.x[..nb * nf]
-                .iter()
-                .zip(&x_old)
-                .map(|(a, b)| (a - b).abs())
-                .fold(0.0, f64::max);
-            x_old.copy_from_slice(&ws.x[..nb * nf]);
-            warm_v = Some(
-                (0..nb)
-                    .map(|b| x_old[b * nf..(b + 1) * nf].iter().sum())
-                    .collect(),
-            );
-            if diff < 1e-10 * load {
-                break;
-            }
-        }
-        let delta = ws.delta;
-        // Tangent stiffness with tangent contact compliance on the converged active set.
-        let mut kt = 0.0;
-        for (b, bd) in blocks.iter().enumerate() {
-            self.block_matrix(bd, comp, tab, &x_old[b * nf..(b + 1) * nf], true, &mut mat);
-            kt += ws.sum_inverse_on_active(b, nf, &mat);
-        }
-        Ok((delta, kt, total_it))
+        };
+        secant_fixed_point(ws, nb, nf, load, warm, &mut fill)
     }
 
     /// Full compliance matrix of the pairs in contact (nb nf square, row-major): the pair blocks
@@ -1256,38 +1234,30 @@ impl SteModel {
             _ => Box::new(Workspace::new(n)),
         };
         wf.gap[..n].copy_from_slice(&ws.gap[..n]);
-        let mut mat = vec![0.0; n * n];
-        let mut tmp = vec![0.0; nf * nf];
+        // Scratch kept in the caller's workspace (the assembly runs at every position).
+        let (mat, tmp) = (&mut ws.scratch_full, &mut ws.scratch_block);
+        mat.resize(n * n, 0.0);
+        tmp.resize(nf * nf, 0.0);
         let warm1 = warm.map(|_| [load]);
-        let result = (|| {
-            if self.linear {
-                self.coupled_matrix(blocks, comp, tab, &[], false, &mut tmp, &mut mat);
-                wf.set_block(0, &mat, None);
-                let r = wf.active_set(1, n, load, warm1.as_ref().map(|w| &w[..]))?;
-                return Ok(r);
-            }
-            // Nonlinear contact: fixed point on the secant contact compliance, as `exact`.
-            let mut x_old = vec![load / n as f64; n];
-            let mut total_it = 0;
-            for _outer in 0..60 {
-                self.coupled_matrix(blocks, comp, tab, &x_old, false, &mut tmp, &mut mat);
-                wf.set_block(0, &mat, None);
-                let (_d, _k, it) = wf.active_set(1, n, load, Some(&[load]))?;
-                total_it += it;
-                let diff = wf.x[..n]
-                    .iter()
-                    .zip(&x_old)
-                    .map(|(a, b)| (a - b).abs())
-                    .fold(0.0, f64::max);
-                x_old.copy_from_slice(&wf.x[..n]);
-                if diff < 1e-10 * load {
-                    break;
-                }
-            }
-            self.coupled_matrix(blocks, comp, tab, &x_old, true, &mut tmp, &mut mat);
-            let kt = wf.sum_inverse_on_active(0, n, &mat);
-            Ok((wf.delta, kt, total_it))
-        })();
+        let result = if self.linear {
+            self.coupled_matrix(blocks, comp, tab, &[], false, tmp, mat);
+            wf.set_block(0, mat, None);
+            wf.active_set(1, n, load, warm1.as_ref().map(|w| &w[..]))
+        } else {
+            // Nonlinear contact: the same secant fixed point as `exact`, one block of all.
+            let mut fill = |w: &mut Workspace, x: &[f64], tangent: bool| {
+                self.coupled_matrix(blocks, comp, tab, x, tangent, tmp, mat);
+                w.set_block(0, mat, None);
+            };
+            secant_fixed_point(
+                &mut wf,
+                1,
+                n,
+                load,
+                warm1.as_ref().map(|w| &w[..]),
+                &mut fill,
+            )
+        };
         ws.x[..n].copy_from_slice(&wf.x[..n]);
         ws.delta = wf.delta;
         ws.full = Some(wf);
@@ -1594,6 +1564,49 @@ fn chol_solve(l: &[f64], n: usize, b: &mut [f64]) {
     }
 }
 
+/// Nonlinear contact: fixed point on the secant contact compliance. `fill(ws, x, tangent)` sets
+/// the `nblk` blocks of `bs` slices for loads `x` (secant or tangent contact compliance); the
+/// active-set solve runs on them until the loads settle, then the tangent stiffness is taken
+/// on the converged active set. Returns (delta, tangent stiffness, iterations); loads in ws.x.
+fn secant_fixed_point(
+    ws: &mut Workspace,
+    nblk: usize,
+    bs: usize,
+    load: f64,
+    warm: Option<&[f64]>,
+    fill: &mut dyn FnMut(&mut Workspace, &[f64], bool),
+) -> Result<(f64, f64, usize), String> {
+    let n = nblk * bs;
+    // Start with the loads spread evenly.
+    let mut x_old = vec![load / n as f64; n];
+    let mut total_it = 0;
+    let mut warm_v: Option<Vec<f64>> = warm.map(|w| w.to_vec());
+    for _outer in 0..60 {
+        fill(ws, &x_old, false);
+        let (_d, _k, it) = ws.active_set(nblk, bs, load, warm_v.as_deref())?;
+        total_it += it;
+        let diff = ws.x[..n]
+            .iter()
+            .zip(&x_old)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        x_old.copy_from_slice(&ws.x[..n]);
+        warm_v = Some(
+            (0..nblk)
+                .map(|b| x_old[b * bs..(b + 1) * bs].iter().sum())
+                .collect(),
+        );
+        if diff < 1e-10 * load {
+            break;
+        }
+    }
+    let delta = ws.delta;
+    // Tangent contact compliance on the converged active set (set_block leaves it alone).
+    fill(ws, &x_old, true);
+    let kt = (0..nblk).map(|b| ws.sum_inverse_on_active(b, bs)).sum();
+    Ok((delta, kt, total_it))
+}
+
 /// Active-set workspace for up to MAX_PAIRS blocks of nf points.
 struct Workspace {
     nf: usize,
@@ -1614,8 +1627,11 @@ struct Workspace {
     su: Vec<f64>,
     sv: Vec<f64>,
     delta: f64,
-    /// The one-block workspace of the coupled solve (all pairs' slices), kept between calls.
+    /// The one-block workspace of the coupled solve (all pairs' slices), kept between calls,
+    /// and the coupled assembly's scratch (full matrix, one pair block).
     full: Option<Box<Workspace>>,
+    scratch_full: Vec<f64>,
+    scratch_block: Vec<f64>,
 }
 
 impl Workspace {
@@ -1639,6 +1655,8 @@ impl Workspace {
             sv: vec![0.0; nf],
             delta: 0.0,
             full: None,
+            scratch_full: Vec::new(),
+            scratch_block: Vec::new(),
         }
     }
 
@@ -1842,9 +1860,10 @@ impl Workspace {
         ))
     }
 
-    /// 1^T M_AA^-1 1 for block b's current active set with matrix `m` (full, row-major).
-    fn sum_inverse_on_active(&mut self, b: usize, nf: usize, m: &[f64]) -> f64 {
+    /// 1^T M_AA^-1 1 for block b's current active set with the block's matrix as last set.
+    fn sum_inverse_on_active(&mut self, b: usize, nf: usize) -> f64 {
         let o = b * nf;
+        let m = &self.c[b * nf * nf..(b + 1) * nf * nf];
         let mut k = 0;
         for f in 0..nf {
             if self.active[o + f] {

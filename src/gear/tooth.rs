@@ -257,6 +257,12 @@ pub struct SectionSpec {
     pub focus: Option<(f64, f64)>,
 }
 
+/// Whether `rim_extra_pitches` on each side of a tooth's pitch sector close the rim of a
+/// `teeth`-tooth gear into the full ring (from (z - 1)/2 pitches up).
+pub fn closes_ring(teeth: u32, rim_extra_pitches: f64) -> bool {
+    rim_extra_pitches >= 0.5 * (teeth as f64 - 1.0) - 1e-9
+}
+
 /// Positions in [a, b] split into intervals no longer than h, including both ends.
 fn split(a: f64, b: f64, h: f64, out: &mut Vec<f64>) {
     let n = (((b - a) / h).ceil() as usize).max(1);
@@ -575,7 +581,7 @@ impl Section {
         if spec.rim_extra_pitches > nn as f64 {
             // Side blocks of plain rim out to +-(1 + 2 extra) pi/z; at (z - 1)/2 pitches they
             // reach +-pi and close the ring.
-            let ring = spec.rim_extra_pitches >= ring_pitches - 1e-9;
+            let ring = closes_ring(w.teeth, spec.rim_extra_pitches);
             let extra = spec.rim_extra_pitches.min(ring_pitches) - nn as f64;
             let ext = extra * 2.0 * half_pitch;
             let start = half_pitch * (1.0 + 2.0 * nn as f64);

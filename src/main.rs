@@ -27,6 +27,7 @@ fn keep_freed_memory() {}
 
 fn main() -> ExitCode {
     keep_freed_memory();
+    gearfe::fsio::install_signal_cleanup();
     let cli = match gearfe::cli::Cli::try_parse() {
         Ok(c) => c,
         Err(e) => {

@@ -294,9 +294,10 @@ pub fn table(rows: &[BenchRow], peers: &BTreeMap<String, BTreeMap<String, f64>>)
 }
 
 pub fn run(args: &BenchArgs) -> Result<Outcome, CliError> {
+    let set = crate::fsio::OutputSet::begin(&args.out, "gearfe bench")?;
     let mut decks: Vec<(String, PathBuf)> = Vec::new();
     if args.decks.is_empty() {
-        let dir = args.out.join("decks");
+        let dir = set.dir().join("decks");
         for &n in &args.sizes {
             if n == 0 {
                 return Err(CliError::new("error: --sizes: a cube size must be >= 1"));
@@ -318,15 +319,18 @@ pub fn run(args: &BenchArgs) -> Result<Outcome, CliError> {
         }
     }
     if let Some(dir) = &args.export_mtx {
+        let mtx = crate::fsio::OutputSet::begin(dir, "gearfe bench --export-mtx")?;
         for (name, path) in &decks {
             let t0 = Instant::now();
-            let (n, nnz) = export_mtx(path, &dir.join(name))?;
+            let (n, nnz) = export_mtx(path, &mtx.dir().join(name))?;
             println!(
                 "{name}: {n} DOF, {nnz} stored entries (lower triangle) -> {} ({:.2} s)",
                 dir.join(name).display(),
                 t0.elapsed().as_secs_f64()
             );
         }
+        mtx.commit()?;
+        set.commit()?;
         return Ok(Outcome::Success);
     }
     let peers = match &args.peers {
@@ -365,7 +369,8 @@ pub fn run(args: &BenchArgs) -> Result<Outcome, CliError> {
         "rows": rows,
     }))
     .map_err(|e| CliError::new(format!("error: {e}")))?;
-    crate::fsio::write_file(&args.out.join("bench.json"), json.as_bytes())?;
+    crate::fsio::write_file(&set.dir().join("bench.json"), json.as_bytes())?;
+    set.commit()?;
     let failed = rows
         .iter()
         .any(|r| r.sturm_ok == Some(false) || r.modes_found == 0);

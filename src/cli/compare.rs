@@ -31,9 +31,9 @@ pub struct CompareArgs {
     /// Model grid points per mesh cycle (default: the first record's resolution).
     #[arg(long)]
     pub positions_per_mesh: Option<usize>,
-    /// Output directory.
-    #[arg(long, default_value = "out/compare")]
-    pub out: PathBuf,
+    /// Output folder, replaced as a whole (default: out/compare/<first record's name>).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
 }
 
 pub(crate) fn err(e: impl std::fmt::Display) -> CliError {
@@ -121,6 +121,12 @@ fn side(s: &Setup, cases: &[Case], uncertain: &[String]) -> Result<Side, CliErro
 }
 
 pub fn run(a: &CompareArgs) -> Result<Outcome, CliError> {
+    let final_out = a.out.clone().unwrap_or_else(|| {
+        crate::fsio::default_out("compare", a.records.first().unwrap_or(&a.rig))
+    });
+    let set =
+        crate::fsio::OutputSet::begin(&final_out, &format!("gearfe compare {}", a.rig.display()))?;
+    let out = set.dir();
     let extra = parse_with(&a.with)?;
     let unc = uncertain_list(&a.uncertain);
     let (s0, cases) = setup(
@@ -147,8 +153,6 @@ pub fn run(a: &CompareArgs) -> Result<Outcome, CliError> {
         Some(s1) => Some(side(s1, &cases, &unc)?),
         None => None,
     };
-    std::fs::create_dir_all(&a.out)
-        .map_err(|e| err(format!("cannot create {}: {e}", a.out.display())))?;
     let mut md = String::new();
     let _ = writeln!(md, "# Model vs measurement: `{}`\n", s0.rig.file.name);
     let _ = writeln!(
@@ -267,13 +271,13 @@ pub fn run(a: &CompareArgs) -> Result<Outcome, CliError> {
     }
     let traces = report::traces_figure(&s0, &cases, &labels);
     let spectra = report::spectra_figure(&s0, &cases, &labels);
-    crate::plot::write_svg(&traces, &a.out.join("compare-traces.svg"))?;
-    crate::plot::write_svg(&spectra, &a.out.join("compare-spectra.svg"))?;
+    crate::plot::write_svg(&traces, &out.join("compare-traces.svg"))?;
+    crate::plot::write_svg(&spectra, &out.join("compare-spectra.svg"))?;
     let _ = writeln!(
         md,
         "\n![traces](compare-traces.svg)\n\n![spectra](compare-spectra.svg)\n"
     );
-    crate::fsio::write_file(&a.out.join("compare.md"), md.as_bytes())?;
+    crate::fsio::write_file(&out.join("compare.md"), md.as_bytes())?;
     let json = serde_json::json!({
         "format": "gearfe-compare/1",
         "records": cases.iter().map(|c| c.name.clone()).collect::<Vec<_>>(),
@@ -289,10 +293,11 @@ pub fn run(a: &CompareArgs) -> Result<Outcome, CliError> {
         "bands": final_side.bands,
     });
     crate::fsio::write_file(
-        &a.out.join("compare.json"),
+        &out.join("compare.json"),
         serde_json::to_string_pretty(&json).map_err(err)?.as_bytes(),
     )?;
-    println!("outputs in {}", a.out.display());
+    set.commit()?;
+    println!("outputs in {}", final_out.display());
     if final_side.bands.iter().any(|b| b.fails) {
         Ok(Outcome::ChecksFailed)
     } else {

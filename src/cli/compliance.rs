@@ -27,9 +27,9 @@ pub struct ComplianceArgs {
     /// Mesh refinement factor (1 = base mesh, ~2.5k elements).
     #[arg(long, default_value_t = 1)]
     pub refine: usize,
-    /// Output directory.
-    #[arg(long, default_value = "out")]
-    pub out: PathBuf,
+    /// Output folder, replaced as a whole (default: out/compliance/<rig name>).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
     /// Which wheel(s): pinion, gear or both (identical wheels are computed once).
     #[arg(long, default_value = "both")]
     pub wheel: String,
@@ -171,8 +171,15 @@ pub fn run(args: &ComplianceArgs) -> Result<Outcome, CliError> {
         "both" => vec![Wheel::Pinion, Wheel::Gear],
         o => return Err(err(format!("--wheel {o}: expected pinion, gear or both"))),
     };
-    std::fs::create_dir_all(&args.out)
-        .map_err(|e| err(format!("cannot create {}: {e}", args.out.display())))?;
+    let final_out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| crate::fsio::default_out("compliance", &args.input));
+    let set = crate::fsio::OutputSet::begin(
+        &final_out,
+        &format!("gearfe compliance {}", args.input.display()),
+    )?;
+    let out = set.dir();
     let name = if rig.file.name.is_empty() {
         "rig".to_string()
     } else {
@@ -182,8 +189,8 @@ pub fn run(args: &ComplianceArgs) -> Result<Outcome, CliError> {
     let mut files: Vec<(Wheel, PathBuf)> = Vec::new();
     for &w in &wheels {
         let stem = format!("{name}-{}", w.as_str());
-        let deck_p = args.out.join(format!("{stem}-body.bdf"));
-        let mesh_p = args.out.join(format!("{stem}-mesh.bdf"));
+        let deck_p = out.join(format!("{stem}-body.bdf"));
+        let mesh_p = out.join(format!("{stem}-mesh.bdf"));
         let pb = bar(fe::solve_count(&spec, nc), args.quiet);
         pb.set_message(w.as_str().to_string());
         let tick = |k: u64| pb.inc(k);
@@ -193,7 +200,10 @@ pub fn run(args: &ComplianceArgs) -> Result<Outcome, CliError> {
             &spec,
             torque,
             nc,
-            (&deck_p.display().to_string(), &mesh_p.display().to_string()),
+            (
+                &set.shown(&deck_p).display().to_string(),
+                &set.shown(&mesh_p).display().to_string(),
+            ),
             &tick,
         )
         .map_err(|e| err(format!("{}: {e}", args.input.display())))?;
@@ -201,10 +211,10 @@ pub fn run(args: &ComplianceArgs) -> Result<Outcome, CliError> {
         crate::fsio::write_file(&deck_p, run.body.deck.text.as_bytes())?;
         crate::fsio::write_file(&mesh_p, run.body.deck.mesh_text.as_bytes())?;
         crate::fsio::write_file(
-            &args.out.join(format!("{stem}-contact.bdf")),
+            &out.join(format!("{stem}-contact.bdf")),
             run.contact.sample_deck.as_bytes(),
         )?;
-        let fp = args.out.join(format!("{stem}-compliance.json"));
+        let fp = out.join(format!("{stem}-compliance.json"));
         run.file.write(&fp)?;
         files.push((w, fp));
         runs.push(run);
@@ -336,9 +346,7 @@ pub fn run(args: &ComplianceArgs) -> Result<Outcome, CliError> {
             contact_plot(
                 &rig,
                 run,
-                &args
-                    .out
-                    .join(format!("{name}-{}-contact.svg", run.wheel.as_str())),
+                &out.join(format!("{name}-{}-contact.svg", run.wheel.as_str())),
             )?;
         }
     }
@@ -377,7 +385,7 @@ pub fn run(args: &ComplianceArgs) -> Result<Outcome, CliError> {
                     &rig,
                     &a,
                     &b,
-                    &args.out.join(format!("{name}-ste-analytic-vs-fe.svg")),
+                    &out.join(format!("{name}-ste-analytic-vs-fe.svg")),
                 )?;
             }
         }
@@ -405,7 +413,7 @@ pub fn run(args: &ComplianceArgs) -> Result<Outcome, CliError> {
         let table = convergence_table(&rows);
         text.push_str(&table);
         crate::fsio::write_file(
-            &args.out.join(format!("{name}-convergence.md")),
+            &out.join(format!("{name}-convergence.md")),
             table.as_bytes(),
         )?;
         summary.insert("convergence".into(), serde_json::json!(rows));
@@ -440,25 +448,34 @@ pub fn run(args: &ComplianceArgs) -> Result<Outcome, CliError> {
             );
             crate::plot::write_svg(
                 &Figure::single(p),
-                &args.out.join(format!("{name}-convergence.svg")),
+                &out.join(format!("{name}-convergence.svg")),
             )?;
         }
     }
     crate::fsio::write_file(
-        &args.out.join(format!("{name}-compliance-summary.json")),
+        &out.join(format!("{name}-compliance-summary.json")),
         serde_json::to_string_pretty(&serde_json::Value::Object(summary))
             .unwrap_or_default()
             .as_bytes(),
     )?;
     crate::fsio::write_file(
-        &args.out.join(format!("{name}-compliance-summary.txt")),
+        &out.join(format!("{name}-compliance-summary.txt")),
         text.as_bytes(),
     )?;
+    set.commit()?;
     print!("{text}");
     for (w, p) in &files {
-        println!("{}: {}", w.as_str(), p.display());
+        println!("{}: {}", w.as_str(), set_shown(&final_out, p));
     }
     Ok(Outcome::Success)
+}
+
+/// `p` (a file of the committed set) under the final folder.
+fn set_shown(final_out: &Path, p: &Path) -> String {
+    p.file_name()
+        .map_or_else(|| p.to_path_buf(), |n| final_out.join(n))
+        .display()
+        .to_string()
 }
 
 /// Markdown table of a convergence study.

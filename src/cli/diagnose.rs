@@ -32,12 +32,18 @@ pub struct DiagnoseArgs {
     /// Model grid points per mesh cycle (default: the first record's resolution).
     #[arg(long)]
     pub positions_per_mesh: Option<usize>,
-    /// Output directory.
-    #[arg(long, default_value = "out/diagnose")]
-    pub out: PathBuf,
+    /// Output folder, replaced as a whole (default: out/diagnose/<first record's name>).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
 }
 
 pub fn run(a: &DiagnoseArgs) -> Result<Outcome, CliError> {
+    let final_out = a.out.clone().unwrap_or_else(|| {
+        crate::fsio::default_out("diagnose", a.records.first().unwrap_or(&a.rig))
+    });
+    let set =
+        crate::fsio::OutputSet::begin(&final_out, &format!("gearfe diagnose {}", a.rig.display()))?;
+    let out = set.dir();
     let extra = parse_with(&a.with)?;
     let (s, cases) = setup(
         &a.rig,
@@ -73,11 +79,9 @@ pub fn run(a: &DiagnoseArgs) -> Result<Outcome, CliError> {
     })
     .map_err(err)?;
     pb.finish_and_clear();
-    std::fs::create_dir_all(&a.out)
-        .map_err(|e| err(format!("cannot create {}: {e}", a.out.display())))?;
     let json = report::diagnosis_json(&s, &cases, &d);
     crate::fsio::write_file(
-        &a.out.join("diagnosis.json"),
+        &out.join("diagnosis.json"),
         serde_json::to_string_pretty(&json).map_err(err)?.as_bytes(),
     )?;
     let top_preds: Vec<Vec<f64>> = d
@@ -114,11 +118,12 @@ pub fn run(a: &DiagnoseArgs) -> Result<Outcome, CliError> {
         ("diagnosis-ranking.svg", report::ranking_figure(&d)),
     ];
     for (name, f) in &figs {
-        crate::plot::write_svg(f, &a.out.join(name))?;
+        crate::plot::write_svg(f, &out.join(name))?;
     }
     let names: Vec<&str> = figs.iter().map(|(n, _)| *n).collect();
     let md = report::diagnosis_markdown(&s, &cases, &d, &names);
-    crate::fsio::write_file(&a.out.join("diagnosis.md"), md.as_bytes())?;
+    crate::fsio::write_file(&out.join("diagnosis.md"), md.as_bytes())?;
+    set.commit()?;
     println!(
         "calibrated mesh stiffness scale {:.4}; baseline RMS error {:.3} arcsec ({} records, {:.1} s)",
         d.calibrated.mesh_stiffness_scale,
@@ -146,6 +151,6 @@ pub fn run(a: &DiagnoseArgs) -> Result<Outcome, CliError> {
             println!("add it for good: --with {}", e.to_with_spec());
         }
     }
-    println!("outputs in {}", a.out.display());
+    println!("outputs in {}", final_out.display());
     Ok(Outcome::Success)
 }

@@ -39,9 +39,9 @@ pub struct DteArgs {
     /// torque_fluctuation=fraction=0.02,phase_rad=0.5 or mesh_stiffness_scale=scale=0.9.
     #[arg(long = "with", value_name = "EFFECT")]
     pub with: Vec<String>,
-    /// Output directory.
-    #[arg(long, default_value = "out/dte")]
-    pub out: PathBuf,
+    /// Output folder, replaced as a whole (default: out/dte/<parameter file name>).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
     /// Steady-state method.
     #[arg(long, value_enum, default_value_t = MethodArg::Periodic)]
     pub method: MethodArg,
@@ -86,13 +86,18 @@ fn fmt_speed(s: f64) -> String {
 }
 
 pub fn run(a: &DteArgs) -> Result<Outcome, CliError> {
+    let final_out = a
+        .out
+        .clone()
+        .unwrap_or_else(|| crate::fsio::default_out("dte", &a.input));
+    let set =
+        crate::fsio::OutputSet::begin(&final_out, &format!("gearfe dte {}", a.input.display()))?;
+    let out = set.dir();
     let params = DynParams::read(&a.input).map_err(err)?;
     let mut fx = DynEffects::default();
     for w in &a.with {
         fx.apply_spec(w).map_err(err)?;
     }
-    std::fs::create_dir_all(&a.out)
-        .map_err(|e| err(format!("cannot create {}: {e}", a.out.display())))?;
 
     if let Some(nylon_path) = &a.fit_appendix_i {
         let nylon = DynParams::read(nylon_path).map_err(err)?;
@@ -109,14 +114,16 @@ pub fn run(a: &DteArgs) -> Result<Outcome, CliError> {
         let r = fit::appendix_i(&params, &nylon, &x0);
         let text = report::fit_text(&r);
         println!("Fit of the consistent parameter set to appendix I and table 7.2\n{text}");
-        crate::fsio::write_file(&a.out.join("fit-appendix-i.txt"), text.as_bytes())?;
+        crate::fsio::write_file(&out.join("fit-appendix-i.txt"), text.as_bytes())?;
+        set.commit()?;
         return Ok(Outcome::Success);
     }
     if let Some(hz) = a.fit_in_phase {
         let r = fit::shaft_bending_for_in_phase(&params, hz);
         let text = report::fit_text(&r);
         println!("Shaft bending stiffness for an in-phase lateral mode at {hz} Hz\n{text}");
-        crate::fsio::write_file(&a.out.join("fit-in-phase.txt"), text.as_bytes())?;
+        crate::fsio::write_file(&out.join("fit-in-phase.txt"), text.as_bytes())?;
+        set.commit()?;
         return Ok(Outcome::Success);
     }
 
@@ -152,12 +159,9 @@ pub fn run(a: &DteArgs) -> Result<Outcome, CliError> {
         model.km_mean,
         modal::appendix_i_table(&modes)
     );
+    crate::fsio::write_file(&out.join("modes.csv"), report::modes_csv(&modes).as_bytes())?;
     crate::fsio::write_file(
-        &a.out.join("modes.csv"),
-        report::modes_csv(&modes).as_bytes(),
-    )?;
-    crate::fsio::write_file(
-        &a.out.join("modes.txt"),
+        &out.join("modes.txt"),
         modal::appendix_i_table(&modes).as_bytes(),
     )?;
     let te_mode = modal::te_mode(&modes).map(|m| m.freq_hz);
@@ -170,6 +174,8 @@ pub fn run(a: &DteArgs) -> Result<Outcome, CliError> {
         );
     }
     let Some(spec) = &a.speeds else {
+        set.commit()?;
+        println!("outputs in {}", final_out.display());
         return Ok(Outcome::Success);
     };
     let speeds = sweep::parse_speeds(spec).map_err(err)?;
@@ -227,13 +233,10 @@ pub fn run(a: &DteArgs) -> Result<Outcome, CliError> {
             predicted.map_or(String::new(), |p| format!(" (TE mode predicts {p:.3} Hz)"))
         );
     }
-    crate::fsio::write_file(
-        &a.out.join("sweep.csv"),
-        report::sweep_csv(&rows).as_bytes(),
-    )?;
+    crate::fsio::write_file(&out.join("sweep.csv"), report::sweep_csv(&rows).as_bytes())?;
     let fig = report::sweep_figure(&rows, predicted, &params.name);
-    crate::plot::write_svg(&fig, &a.out.join("sweep.svg"))?;
-    crate::plot::write_png(&fig, &a.out.join("sweep.png"))?;
+    crate::plot::write_svg(&fig, &out.join("sweep.svg"))?;
+    crate::plot::write_png(&fig, &out.join("sweep.png"))?;
     let peak_idx = rows
         .iter()
         .enumerate()
@@ -243,22 +246,20 @@ pub fn run(a: &DteArgs) -> Result<Outcome, CliError> {
         let tag = fmt_speed(r.speed_hz);
         let note = format!("gearfe dte {} ({})", params.name, r.info.method);
         r.to_te_record(&note)
-            .write(&a.out.join(format!("te-{tag}hz.csv")))?;
+            .write(&out.join(format!("te-{tag}hz.csv")))?;
         crate::fsio::write_file(
-            &a.out.join(format!("dyn-{tag}hz.csv")),
+            &out.join(format!("dyn-{tag}hz.csv")),
             report::run_csv(r).as_bytes(),
         )?;
         if a.plot_each || i == 0 || i + 1 == ok.len() || Some(i) == peak_idx {
-            crate::plot::write_svg(
-                &report::run_figure(r),
-                &a.out.join(format!("te-{tag}hz.svg")),
-            )?;
+            crate::plot::write_svg(&report::run_figure(r), &out.join(format!("te-{tag}hz.svg")))?;
             crate::plot::write_svg(
                 &report::demod_figure(r),
-                &a.out.join(format!("demod-{tag}hz.svg")),
+                &out.join(format!("demod-{tag}hz.svg")),
             )?;
         }
     }
-    println!("outputs in {}", a.out.display());
+    set.commit()?;
+    println!("outputs in {}", final_out.display());
     Ok(Outcome::Success)
 }

@@ -17,9 +17,10 @@ use std::path::{Path, PathBuf};
 pub struct GearboxArgs {
     /// Gearbox file (gearfe-gearbox/1 TOML; decks/gearbox/gearbox.toml is the default casing).
     pub input: PathBuf,
-    /// Output directory (deck, modes, plots, support stiffness).
-    #[arg(long, default_value = "decks/gearbox")]
-    pub out: PathBuf,
+    /// Output folder (deck, modes, plots, support stiffness), replaced as a whole (default:
+    /// out/gearbox/<gearbox file name>).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
     /// Write the deck only (no analysis).
     #[arg(long)]
     pub deck_only: bool,
@@ -48,6 +49,15 @@ fn write(path: &Path, text: &str) -> Result<(), CliError> {
 }
 
 pub fn run(args: &GearboxArgs) -> Result<Outcome, CliError> {
+    let final_out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| crate::fsio::default_out("gearbox", &args.input));
+    let set = crate::fsio::OutputSet::begin(
+        &final_out,
+        &format!("gearfe gearbox {}", args.input.display()),
+    )?;
+    let out = set.dir();
     let mut cfg = GearboxConfig::read(&args.input)?;
     if args.celas {
         cfg.analysis.genel_as_celas = true;
@@ -63,18 +73,19 @@ pub fn run(args: &GearboxArgs) -> Result<Outcome, CliError> {
     };
     if args.deck_only {
         let deck = crate::gear::gearbox::generate(&cfg, opt);
-        let path = args.out.join(format!("{stem}.bdf"));
+        let path = out.join(format!("{stem}.bdf"));
         write(&path, &deck.text)?;
+        set.commit()?;
         println!(
             "wrote {} ({} grids, {} elements)",
-            path.display(),
+            final_out.join(format!("{stem}.bdf")).display(),
             deck.n_grids,
             deck.n_elements
         );
         return Ok(Outcome::Success);
     }
     let (run, asm) = study::modal(&cfg, opt).map_err(e)?;
-    let deck_path = args.out.join(format!("{stem}.bdf"));
+    let deck_path = out.join(format!("{stem}.bdf"));
     write(&deck_path, &run.deck.text)?;
 
     // Modes table.
@@ -184,8 +195,8 @@ pub fn run(args: &GearboxArgs) -> Result<Outcome, CliError> {
         "# times: assembly {:.3} s, modes {:.3} s",
         run.assemble_s, run.eigen_s
     );
-    write(&args.out.join(format!("{stem}-modes.txt")), &txt)?;
-    write(&args.out.join(format!("{stem}-modes.csv")), &csv)?;
+    write(&out.join(format!("{stem}-modes.txt")), &txt)?;
+    write(&out.join(format!("{stem}-modes.csv")), &csv)?;
     let json = serde_json::json!({
         "format": "gearfe-gearbox-modes/1",
         "name": cfg.name,
@@ -206,7 +217,7 @@ pub fn run(args: &GearboxArgs) -> Result<Outcome, CliError> {
         "eigen_s": run.eigen_s,
     });
     write(
-        &args.out.join(format!("{stem}-modes.json")),
+        &out.join(format!("{stem}-modes.json")),
         &serde_json::to_string_pretty(&json).map_err(e)?,
     )?;
     print!("{txt}");
@@ -269,7 +280,7 @@ pub fn run(args: &GearboxArgs) -> Result<Outcome, CliError> {
         );
     }
     let fig = Figure::single(panel);
-    crate::plot::write_svg(&fig, &args.out.join(format!("{stem}-campbell.svg")))?;
+    crate::plot::write_svg(&fig, &out.join(format!("{stem}-campbell.svg")))?;
     // Coincidences: shaft speeds where a harmonic hits a mode within the speed range.
     let mut coin = String::from("# harmonic,mode,class,freq_hz,pinion_speed_hz\n");
     for h in 1..=cfg.analysis.harmonics {
@@ -287,11 +298,11 @@ pub fn run(args: &GearboxArgs) -> Result<Outcome, CliError> {
             }
         }
     }
-    write(&args.out.join(format!("{stem}-campbell.csv")), &coin)?;
+    write(&out.join(format!("{stem}-campbell.csv")), &coin)?;
 
     // VTK of the modes.
     let vtk = vtk_modes(&asm, &run);
-    write(&args.out.join(format!("{stem}-modes.vtk")), &vtk)?;
+    write(&out.join(format!("{stem}-modes.vtk")), &vtk)?;
 
     if opt.genel_as_celas {
         return Ok(Outcome::Success);
@@ -311,7 +322,7 @@ pub fn run(args: &GearboxArgs) -> Result<Outcome, CliError> {
     };
     let variants = study::dte_variants(&cfg, &sup, &base_path, &base_text).map_err(e)?;
     if let Some(v) = variants.first() {
-        write(&args.out.join("dte-support.toml"), &v.check.toml)?;
+        write(&out.join("dte-support.toml"), &v.check.toml)?;
     }
     let json = serde_json::json!({
         "format": "gearfe-gearbox-support/1",
@@ -321,7 +332,7 @@ pub fn run(args: &GearboxArgs) -> Result<Outcome, CliError> {
         "appendix_i_in_phase_lateral_hz": study::APPENDIX_I_LATERAL_HZ,
     });
     write(
-        &args.out.join("support.json"),
+        &out.join("support.json"),
         &serde_json::to_string_pretty(&json).map_err(e)?,
     )?;
     println!(
@@ -361,9 +372,11 @@ pub fn run(args: &GearboxArgs) -> Result<Outcome, CliError> {
                 f(r.first_mount_hz)
             );
         }
-        write(&args.out.join("study.csv"), &t)?;
+        write(&out.join("study.csv"), &t)?;
         print!("{t}");
     }
+    set.commit()?;
+    println!("outputs in {}", final_out.display());
     Ok(Outcome::Success)
 }
 

@@ -50,6 +50,12 @@ impl From<crate::fsio::WriteError> for CliError {
     }
 }
 
+impl From<crate::fsio::OutputSetError> for CliError {
+    fn from(e: crate::fsio::OutputSetError) -> Self {
+        CliError::new(format!("error: {e}"))
+    }
+}
+
 impl From<crate::formats::FormatError> for CliError {
     fn from(e: crate::formats::FormatError) -> Self {
         CliError::new(format!("error: {e}"))

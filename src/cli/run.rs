@@ -14,7 +14,7 @@ use std::time::Instant;
 pub struct RunArgs {
     /// Bulk-data deck (NASTRAN-style .bdf/.dat).
     pub deck: PathBuf,
-    /// Output directory (default: out/<deck name>).
+    /// Output folder, replaced as a whole (default: out/run/<deck name>).
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Output formats, comma separated: f06, json, csv, vtk.
@@ -797,13 +797,15 @@ pub fn run(args: &RunArgs) -> Result<Outcome, CliError> {
     let dir = args
         .out
         .clone()
-        .unwrap_or_else(|| PathBuf::from("out").join(&stem));
+        .unwrap_or_else(|| crate::fsio::default_out("run", &args.deck));
+    let set = crate::fsio::OutputSet::begin(&dir, &format!("gearfe run {}", args.deck.display()))?;
     let mut out = run_deck(&args.deck).map_err(|f| CliError::new(f.render()))?;
     let warn = out.diagnostics.render(&out.sources);
     if !warn.is_empty() && !args.quiet {
         eprint!("{warn}");
     }
-    write_outputs(&mut out, &dir, &stem, formats)?;
+    write_outputs(&mut out, set.dir(), &stem, formats)?;
+    set.commit()?;
     if !args.quiet {
         print!("{}", super::report::summary(&out.results, &dir));
     }

@@ -38,9 +38,9 @@ pub struct SpectrumArgs {
     /// Mesh harmonic to demodulate (McFadden).
     #[arg(long, default_value_t = 1)]
     pub harmonic: u32,
-    /// Output directory.
-    #[arg(long, default_value = "out")]
-    pub out: PathBuf,
+    /// Output folder, replaced as a whole (default: out/spectrum/<record name>).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
     /// Plot files to write.
     #[arg(long, value_enum, default_value = "svg")]
     pub plots: PlotArg,
@@ -51,13 +51,21 @@ fn sig(e: crate::signal::SignalError, a: &SpectrumArgs) -> CliError {
 }
 
 pub fn run(args: &SpectrumArgs) -> Result<Outcome, CliError> {
+    let final_out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| crate::fsio::default_out("spectrum", &args.input));
+    let set = crate::fsio::OutputSet::begin(
+        &final_out,
+        &format!("gearfe spectrum {}", args.input.display()),
+    )?;
     let (mut rec, mut warnings) = TeRecord::read(&args.input)?;
     let shaft = match args.shaft {
         ShaftArg::Pinion => Shaft::Pinion,
         ShaftArg::Gear => Shaft::Gear,
     };
     let name = stem(&args.input);
-    let out = &args.out;
+    let out = set.dir();
     let mut written = Vec::new();
     let mut report = String::new();
     let _ = writeln!(
@@ -281,7 +289,7 @@ pub fn run(args: &SpectrumArgs) -> Result<Outcome, CliError> {
         report,
         "\nwrote {} file(s) to {}",
         written.len() + 1,
-        out.display()
+        final_out.display()
     );
     print!("{report}");
     write_text(
@@ -289,5 +297,6 @@ pub fn run(args: &SpectrumArgs) -> Result<Outcome, CliError> {
         &report,
         &mut written,
     )?;
+    set.commit()?;
     Ok(Outcome::Success)
 }

@@ -53,9 +53,9 @@ pub struct SteArgs {
     /// Skip all figures.
     #[arg(long)]
     pub no_plots: bool,
-    /// Output directory.
-    #[arg(long, default_value = "out")]
-    pub out: PathBuf,
+    /// Output folder, replaced as a whole (default: out/ste/<rig name>).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
 }
 
 /// Parse `START:STOP:STEP` (inclusive).
@@ -79,6 +79,13 @@ pub fn parse_sweep(s: &str) -> Result<Vec<f64>, String> {
 }
 
 pub fn run(args: &SteArgs) -> Result<Outcome, CliError> {
+    let final_out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| crate::fsio::default_out("ste", &args.input));
+    let set =
+        crate::fsio::OutputSet::begin(&final_out, &format!("gearfe ste {}", args.input.display()))?;
+    let out = set.dir();
     let rig = Rig::load(&args.input)?;
     let mut extra = Vec::new();
     for w in &args.with {
@@ -156,8 +163,8 @@ pub fn run(args: &SteArgs) -> Result<Outcome, CliError> {
             let r = model
                 .evaluate(t, &effects, &eval)
                 .map_err(|e| format!("{t} N m: {e}"))?;
-            let files = report::write_run(&r, &args.out, &title, &note, ropts)
-                .map_err(|e| e.to_string())?;
+            let files =
+                report::write_run(&r, out, &title, &note, ropts).map_err(|e| e.to_string())?;
             bar.inc(1);
             Ok((Summary::of(&r), files))
         })
@@ -172,22 +179,22 @@ pub fn run(args: &SteArgs) -> Result<Outcome, CliError> {
     let wall = t0.elapsed().as_secs_f64();
     if rows.len() > 1 {
         crate::fsio::write_file(
-            &args.out.join("ste-sweep.csv"),
+            &out.join("ste-sweep.csv"),
             report::sweep_table(&rows).as_bytes(),
         )?;
         if !args.no_plots {
             let fig = report::sweep_figure(&rows, &title);
-            crate::plot::write_svg(&fig, &args.out.join("ste-sweep.svg"))?;
+            crate::plot::write_svg(&fig, &out.join("ste-sweep.svg"))?;
             if !args.no_png {
-                crate::plot::write_png(&fig, &args.out.join("ste-sweep.png"))?;
+                crate::plot::write_png(&fig, &out.join("ste-sweep.png"))?;
             }
         }
     }
     if args.write_compliance {
-        let files = compliance::write_analytic_files(&rig, &args.out, 7, 5)
+        let files = compliance::write_analytic_files(&rig, out, 7, 5)
             .map_err(|e| CliError::new(format!("error: {e}")))?;
         for f in files {
-            println!("wrote {}", f.display());
+            println!("wrote {}", set.shown(&f).display());
         }
     }
     let summary = serde_json::json!({
@@ -205,11 +212,12 @@ pub fn run(args: &SteArgs) -> Result<Outcome, CliError> {
         "runs": rows,
     });
     crate::fsio::write_file(
-        &args.out.join("ste-summary.json"),
+        &out.join("ste-summary.json"),
         serde_json::to_string_pretty(&summary)
             .unwrap_or_default()
             .as_bytes(),
     )?;
+    set.commit()?;
     println!(
         "{title}: {} positions per mesh, {} face slices, contact ratio {:.4}, basic period {} pinion rev(s)",
         model.positions_per_mesh,
@@ -244,7 +252,7 @@ pub fn run(args: &SteArgs) -> Result<Outcome, CliError> {
         "{} run(s) in {:.3} s; outputs in {}",
         rows.len(),
         wall,
-        args.out.display()
+        final_out.display()
     );
     Ok(Outcome::Success)
 }

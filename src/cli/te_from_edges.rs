@@ -48,9 +48,9 @@ pub struct TeFromEdgesArgs {
     /// How to turn edges into TE.
     #[arg(long, value_enum, default_value = "timing")]
     pub method: MethodArg,
-    /// Output directory.
-    #[arg(long, default_value = "out")]
-    pub out: PathBuf,
+    /// Output folder, replaced as a whole (default: out/te-from-edges/<edges file name>).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
     /// Samples per pinion revolution of the output records.
     #[arg(long, default_value_t = 1024)]
     pub samples_per_rev: usize,
@@ -155,6 +155,14 @@ fn mesh1(rec: &TeRecord) -> f64 {
 }
 
 pub fn run(args: &TeFromEdgesArgs) -> Result<Outcome, CliError> {
+    let final_out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| crate::fsio::default_out("te-from-edges", &args.input));
+    let set = crate::fsio::OutputSet::begin(
+        &final_out,
+        &format!("gearfe te-from-edges {}", args.input.display()),
+    )?;
     let first = EncoderEdges::read(&args.input)?;
     let second = match &args.swap {
         Some(p) => Some(EncoderEdges::read(p)?),
@@ -182,7 +190,7 @@ pub fn run(args: &TeFromEdgesArgs) -> Result<Outcome, CliError> {
         files.push(s);
     }
     let (grid, mut warnings) = plan_grid(&files, &opts).map_err(|e| sig(e, &args.input))?;
-    let out = &args.out;
+    let out = set.dir();
     let mut written = Vec::new();
     let mut report = String::new();
     let _ = writeln!(
@@ -384,10 +392,11 @@ pub fn run(args: &TeFromEdgesArgs) -> Result<Outcome, CliError> {
         report,
         "\nwrote {} file(s) to {}",
         written.len(),
-        out.display()
+        final_out.display()
     );
     print!("{report}");
     write_text(out.join(format!("{s1}-summary.txt")), &report, &mut written)?;
+    set.commit()?;
     Ok(Outcome::Success)
 }
 

@@ -179,6 +179,17 @@ impl OutputSet {
         })
     }
 
+    /// [`begin`](Self::begin) for `gearfe COMMAND INPUT [--out OUT]`: OUT, or by default
+    /// `out/<command>/<input stem>`.
+    pub fn for_command(
+        out: Option<&Path>,
+        command: &str,
+        input: &Path,
+    ) -> Result<OutputSet, OutputSetError> {
+        let dir = out.map_or_else(|| default_out(command, input), Path::to_path_buf);
+        OutputSet::begin(&dir, &format!("gearfe {command} {}", input.display()))
+    }
+
     /// Where the files of this set are written until [`commit`](Self::commit).
     pub fn dir(&self) -> &Path {
         &self.staging

@@ -121,11 +121,9 @@ fn side(s: &Setup, cases: &[Case], uncertain: &[String]) -> Result<Side, CliErro
 }
 
 pub fn run(a: &CompareArgs) -> Result<Outcome, CliError> {
-    let final_out = a.out.clone().unwrap_or_else(|| {
-        crate::fsio::default_out("compare", a.records.first().unwrap_or(&a.rig))
-    });
-    let set =
-        crate::fsio::OutputSet::begin(&final_out, &format!("gearfe compare {}", a.rig.display()))?;
+    let first = a.records.first().unwrap_or(&a.rig);
+    let set = crate::fsio::OutputSet::for_command(a.out.as_deref(), "compare", first)?;
+    let final_out = set.final_dir().to_path_buf();
     let out = set.dir();
     let extra = parse_with(&a.with)?;
     let unc = uncertain_list(&a.uncertain);

@@ -171,14 +171,8 @@ pub fn run(args: &ComplianceArgs) -> Result<Outcome, CliError> {
         "both" => vec![Wheel::Pinion, Wheel::Gear],
         o => return Err(err(format!("--wheel {o}: expected pinion, gear or both"))),
     };
-    let final_out = args
-        .out
-        .clone()
-        .unwrap_or_else(|| crate::fsio::default_out("compliance", &args.input));
-    let set = crate::fsio::OutputSet::begin(
-        &final_out,
-        &format!("gearfe compliance {}", args.input.display()),
-    )?;
+    let set = crate::fsio::OutputSet::for_command(args.out.as_deref(), "compliance", &args.input)?;
+    let final_out = set.final_dir().to_path_buf();
     let out = set.dir();
     let name = if rig.file.name.is_empty() {
         "rig".to_string()

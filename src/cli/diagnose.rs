@@ -38,11 +38,9 @@ pub struct DiagnoseArgs {
 }
 
 pub fn run(a: &DiagnoseArgs) -> Result<Outcome, CliError> {
-    let final_out = a.out.clone().unwrap_or_else(|| {
-        crate::fsio::default_out("diagnose", a.records.first().unwrap_or(&a.rig))
-    });
-    let set =
-        crate::fsio::OutputSet::begin(&final_out, &format!("gearfe diagnose {}", a.rig.display()))?;
+    let first = a.records.first().unwrap_or(&a.rig);
+    let set = crate::fsio::OutputSet::for_command(a.out.as_deref(), "diagnose", first)?;
+    let final_out = set.final_dir().to_path_buf();
     let out = set.dir();
     let extra = parse_with(&a.with)?;
     let (s, cases) = setup(

@@ -86,12 +86,8 @@ fn fmt_speed(s: f64) -> String {
 }
 
 pub fn run(a: &DteArgs) -> Result<Outcome, CliError> {
-    let final_out = a
-        .out
-        .clone()
-        .unwrap_or_else(|| crate::fsio::default_out("dte", &a.input));
-    let set =
-        crate::fsio::OutputSet::begin(&final_out, &format!("gearfe dte {}", a.input.display()))?;
+    let set = crate::fsio::OutputSet::for_command(a.out.as_deref(), "dte", &a.input)?;
+    let final_out = set.final_dir().to_path_buf();
     let out = set.dir();
     let params = DynParams::read(&a.input).map_err(err)?;
     let mut fx = DynEffects::default();

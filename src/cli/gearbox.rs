@@ -49,14 +49,8 @@ fn write(path: &Path, text: &str) -> Result<(), CliError> {
 }
 
 pub fn run(args: &GearboxArgs) -> Result<Outcome, CliError> {
-    let final_out = args
-        .out
-        .clone()
-        .unwrap_or_else(|| crate::fsio::default_out("gearbox", &args.input));
-    let set = crate::fsio::OutputSet::begin(
-        &final_out,
-        &format!("gearfe gearbox {}", args.input.display()),
-    )?;
+    let set = crate::fsio::OutputSet::for_command(args.out.as_deref(), "gearbox", &args.input)?;
+    let final_out = set.final_dir().to_path_buf();
     let out = set.dir();
     let mut cfg = GearboxConfig::read(&args.input)?;
     if args.celas {

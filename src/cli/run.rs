@@ -794,11 +794,8 @@ pub fn run(args: &RunArgs) -> Result<Outcome, CliError> {
         .file_stem()
         .map(|s| s.to_string_lossy().to_string())
         .unwrap_or_else(|| "deck".into());
-    let dir = args
-        .out
-        .clone()
-        .unwrap_or_else(|| crate::fsio::default_out("run", &args.deck));
-    let set = crate::fsio::OutputSet::begin(&dir, &format!("gearfe run {}", args.deck.display()))?;
+    let set = crate::fsio::OutputSet::for_command(args.out.as_deref(), "run", &args.deck)?;
+    let dir = set.final_dir().to_path_buf();
     let mut out = run_deck(&args.deck).map_err(|f| CliError::new(f.render()))?;
     let warn = out.diagnostics.render(&out.sources);
     if !warn.is_empty() && !args.quiet {

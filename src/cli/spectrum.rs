@@ -51,14 +51,8 @@ fn sig(e: crate::signal::SignalError, a: &SpectrumArgs) -> CliError {
 }
 
 pub fn run(args: &SpectrumArgs) -> Result<Outcome, CliError> {
-    let final_out = args
-        .out
-        .clone()
-        .unwrap_or_else(|| crate::fsio::default_out("spectrum", &args.input));
-    let set = crate::fsio::OutputSet::begin(
-        &final_out,
-        &format!("gearfe spectrum {}", args.input.display()),
-    )?;
+    let set = crate::fsio::OutputSet::for_command(args.out.as_deref(), "spectrum", &args.input)?;
+    let final_out = set.final_dir().to_path_buf();
     let (mut rec, mut warnings) = TeRecord::read(&args.input)?;
     let shaft = match args.shaft {
         ShaftArg::Pinion => Shaft::Pinion,

@@ -79,12 +79,8 @@ pub fn parse_sweep(s: &str) -> Result<Vec<f64>, String> {
 }
 
 pub fn run(args: &SteArgs) -> Result<Outcome, CliError> {
-    let final_out = args
-        .out
-        .clone()
-        .unwrap_or_else(|| crate::fsio::default_out("ste", &args.input));
-    let set =
-        crate::fsio::OutputSet::begin(&final_out, &format!("gearfe ste {}", args.input.display()))?;
+    let set = crate::fsio::OutputSet::for_command(args.out.as_deref(), "ste", &args.input)?;
+    let final_out = set.final_dir().to_path_buf();
     let out = set.dir();
     let rig = Rig::load(&args.input)?;
     let mut extra = Vec::new();

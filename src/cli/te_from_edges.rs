@@ -155,14 +155,9 @@ fn mesh1(rec: &TeRecord) -> f64 {
 }
 
 pub fn run(args: &TeFromEdgesArgs) -> Result<Outcome, CliError> {
-    let final_out = args
-        .out
-        .clone()
-        .unwrap_or_else(|| crate::fsio::default_out("te-from-edges", &args.input));
-    let set = crate::fsio::OutputSet::begin(
-        &final_out,
-        &format!("gearfe te-from-edges {}", args.input.display()),
-    )?;
+    let set =
+        crate::fsio::OutputSet::for_command(args.out.as_deref(), "te-from-edges", &args.input)?;
+    let final_out = set.final_dir().to_path_buf();
     let first = EncoderEdges::read(&args.input)?;
     let second = match &args.swap {
         Some(p) => Some(EncoderEdges::read(p)?),

@@ -248,23 +248,42 @@ fn balance(
     q_g: &[f64],
     ground_g: &[f64],
     out: &mut SubcaseResults,
-) {
+) -> Result<(), Vec<Diagnostic>> {
+    use crate::solvers::statics::nan_max;
     out.applied_loads_resultant = resultant(model, dofs, p_g).to_vec();
     let all_reactions: Vec<f64> = q_g.iter().zip(ground_g).map(|(q, g)| q + g).collect();
     let reac = resultant(model, dofs, &all_reactions);
     let p = &out.applied_loads_resultant;
     let (pf, pm) = magnitude(model, dofs, p_g);
     let (qf, qm) = magnitude(model, dofs, &all_reactions);
+    // nan_max, not f64::max: a NaN imbalance must fail, not read as "balanced to 0".
     let bal = |r: std::ops::Range<usize>, scale: f64| {
-        r.map(|i| (p[i] + reac[i]).abs()).fold(0.0f64, f64::max) / scale.max(f64::MIN_POSITIVE)
+        r.map(|i| (p[i] + reac[i]).abs()).fold(0.0f64, nan_max) / scale.max(f64::MIN_POSITIVE)
     };
     let (fbal, mbal) = (bal(0..3, pf + qf), bal(3..6, pm + qm));
+    for (what, v, scale) in [("force", fbal, pf + qf), ("moment", mbal, pm + qm)] {
+        if !v.is_finite() {
+            return Err(vec![Diagnostic::error(
+                "E3023",
+                format!(
+                    "subcase {}: the {what} balance of loads and reactions is {v} (sum of \
+                     magnitudes {scale:e}): loads or reactions overflow double precision",
+                    out.id
+                ),
+            )
+            .with_note(format!(
+                "applied-load resultant {:?}, reaction resultant {:?}",
+                p, reac
+            ))]);
+        }
+    }
     out.extra
         .insert("spc_force_resultant".into(), serde_json::json!(reac));
     out.extra
         .insert("load_balance_relative".into(), serde_json::json!(fbal));
     out.extra
         .insert("moment_balance_relative".into(), serde_json::json!(mbal));
+    Ok(())
 }
 
 fn autospc_note(sys_auto: usize, grids: usize, spc: Option<crate::ids::SetId>) -> Diagnostic {
@@ -351,8 +370,32 @@ fn run_nonlinear(
             label: sc.label.clone(),
             ..Default::default()
         };
+        for (what, g) in [
+            ("applied load", &r.p_g),
+            ("displacement", &r.u_g),
+            ("SPC force", &r.q_g),
+        ] {
+            if let Some((n, c, v)) = crate::solvers::statics::first_non_finite_g(model, dofs, g) {
+                return Err(vec![Diagnostic::error(
+                    if what == "displacement" {
+                        "E3022"
+                    } else {
+                        "E3023"
+                    },
+                    format!(
+                        "subcase {}: the {what} of GRID {} component {} is {v}: the gap \
+                         solution overflows double precision (largest |P| {:.3e})",
+                        sc.id,
+                        model.node(n).id,
+                        c + 1,
+                        crate::solvers::statics::max_abs(&r.p_g)
+                    ),
+                )
+                .with_span_opt(model.node(n).span)]);
+            }
+        }
         grid_outputs(model, dofs, sc, &r.u_g, &r.q_g, &mut out);
-        balance(model, dofs, &r.p_g, &r.q_g, &r.ground_g, &mut out);
+        balance(model, dofs, &r.p_g, &r.q_g, &r.ground_g, &mut out)?;
         out.residual = Some(r.residual);
         crate::cli::recover::element_results(model, dofs, lib, sc, &r.u_g, &mut out)?;
         for g in &r.gaps {
@@ -405,6 +448,7 @@ fn run_nonlinear(
             gaps: r.gaps.clone(),
             gap_properties: if ri == 0 { props.clone() } else { Vec::new() },
         });
+        crate::cli::recover::check_finite(model, &out)?;
         results.subcases.push(out);
     }
     results
@@ -493,6 +537,9 @@ pub fn run_deck(deck: &Path) -> Result<RunOutput, RunFailure> {
         Sol::Statics => {
             let sol = crate::solvers::statics::solve(&model, &model.subcases, &lib)
                 .map_err(|d| fail(d, &mut diags, &sources))?;
+            for w in &sol.warnings {
+                diags.push(w.clone());
+            }
             for (k, sys) in sol.systems.iter().enumerate() {
                 if k == 0 {
                     results.model = summary(&model, &sys.dofs, sys.nnz);
@@ -519,9 +566,12 @@ pub fn run_deck(deck: &Path) -> Result<RunOutput, RunFailure> {
                     ..Default::default()
                 };
                 grid_outputs(&model, dofs, &sc, &r.u_g, &r.q_g, &mut out);
-                balance(&model, dofs, &r.p_g, &r.q_g, &r.ground_g, &mut out);
+                balance(&model, dofs, &r.p_g, &r.q_g, &r.ground_g, &mut out)
+                    .map_err(|d| fail(d, &mut diags, &sources))?;
                 out.residual = Some(r.residual);
                 crate::cli::recover::element_results(&model, dofs, &lib, &sc, &r.u_g, &mut out)
+                    .map_err(|d| fail(d, &mut diags, &sources))?;
+                crate::cli::recover::check_finite(&model, &out)
                     .map_err(|d| fail(d, &mut diags, &sources))?;
                 results.subcases.push(out);
             }
@@ -556,7 +606,10 @@ pub fn run_deck(deck: &Path) -> Result<RunOutput, RunFailure> {
                 t.factor += ms.modes.timing.factor;
                 t.iterate += ms.modes.timing.iterate;
                 t.post += ms.modes.timing.post;
-                results.subcases.push(modal_results(&model, sc, &ms));
+                let out = modal_results(&model, sc, &ms);
+                crate::cli::recover::check_finite(&model, &out)
+                    .map_err(|d| fail(d, &mut diags, &sources))?;
+                results.subcases.push(out);
                 modal.push(ms);
             }
             results.timing_s.insert("assemble".into(), assemble);
@@ -568,6 +621,20 @@ pub fn run_deck(deck: &Path) -> Result<RunOutput, RunFailure> {
             .map_err(|d| fail(d, &mut diags, &sources))?,
     }
     results.diagnostics = diag_rows(&diags, &sources);
+    // Backstop: whatever escaped the checks above (summary statistics, solver-specific
+    // extras) is refused here rather than written as null/NaN.
+    let bad = crate::output::finite::non_finite_paths(&results, 5);
+    if !bad.is_empty() {
+        let d = Diagnostic::error(
+            "E3025",
+            format!(
+                "the results hold non-finite numbers (NaN or inf) at {}",
+                bad.join(", ")
+            ),
+        )
+        .with_help("the inputs overflow double precision somewhere: check the magnitudes of the real fields");
+        return Err(fail(vec![d], &mut diags, &sources));
+    }
     Ok(RunOutput {
         results,
         diagnostics: diags,

@@ -74,6 +74,7 @@ pub fn build_model(deck: &Deck) -> (Option<Model>, Diagnostics) {
         deck::Sol::Modes => Sol::Modes,
         deck::Sol::NonlinearStatics => Sol::Nonlinear,
     });
+    super::ranges::check(deck, &mut cx.diags);
     cx.params();
     cx.coords();
     cx.grids();

@@ -7,6 +7,7 @@ pub mod build;
 pub mod constraints;
 pub mod coord;
 pub mod dofs;
+pub mod ranges;
 
 use crate::diag::Span;
 use crate::ids::{CoordId, ElemId, GridId, NodeIdx, SetId};

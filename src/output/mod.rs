@@ -2,6 +2,7 @@
 
 pub mod csv;
 pub mod f06;
+pub mod finite;
 pub mod results;
 pub mod vtk;
 

@@ -2,9 +2,10 @@
 //! actions (K u) used for enforced displacements and SPC forces without a global K_fs.
 //!
 //! Element matrices come from a caller-supplied function so the same loop assembles K, M or a
-//! tangent matrix. Elements are split into one contiguous chunk per rayon thread; each thread
-//! accumulates into its own value array and the arrays are summed, so the result does not
-//! depend on scheduling beyond floating-point summation order of at most `threads` partials.
+//! tangent matrix. Elements are split into at most [`PARTS`] contiguous chunks whose bounds
+//! depend only on the element count; each chunk accumulates into its own value array and the
+//! arrays are summed in chunk order, so the values are bit-identical for any thread count
+//! (one chunk per thread made the summation order, and the low modes at ~1e-10, depend on it).
 
 use super::pattern::Pattern;
 use crate::ids::NodeIdx;
@@ -79,10 +80,38 @@ fn rotate_block(m: &mut DMatrix<f64>, k: usize, t: &Matrix3<f64>) {
     }
 }
 
+/// Most element chunks of one assembly (partial arrays summed in order). Fixed, not the
+/// thread count, so the summation order is the same on any pool.
+pub const PARTS: usize = 8;
+
+/// Fewest elements per chunk (small models: one chunk, no partial sums).
+const MIN_CHUNK: usize = 64;
+
+/// Chunk bounds from the element count alone.
 fn chunks(n: usize) -> Vec<std::ops::Range<usize>> {
-    let t = rayon::current_num_threads().max(1);
-    let size = n.div_ceil(t).max(1);
+    let parts = n.div_ceil(MIN_CHUNK).clamp(1, PARTS);
+    let size = n.div_ceil(parts).max(1);
     (0..n).step_by(size).map(|s| s..(s + size).min(n)).collect()
+}
+
+/// Run `f` on every chunk of `n` elements, at most one chunk per pool thread at a time (so
+/// at most `threads` partial arrays live at once), and hand the results to `add` in chunk
+/// order.
+fn ordered_chunks<T: Send>(
+    n: usize,
+    f: impl Fn(std::ops::Range<usize>) -> T + Sync,
+    mut add: impl FnMut(T),
+) {
+    let all = chunks(n);
+    let wave = rayon::current_num_threads().max(1);
+    for group in all.chunks(wave) {
+        let parts: Vec<T> = if group.len() == 1 {
+            vec![f(group[0].clone())]
+        } else {
+            group.par_iter().map(|r| f(r.clone())).collect()
+        };
+        parts.into_iter().for_each(&mut add);
+    }
 }
 
 /// Assemble the free-free matrix values for `pattern` from element matrices given by `f`
@@ -97,9 +126,11 @@ pub fn assemble<F>(
 where
     F: Fn(&Element) -> Result<Option<ElemMatrix>, crate::elements::ElemError> + Sync,
 {
-    let parts: Vec<(Vec<f64>, Vec<ElementFailure>)> = chunks(model.elements.len())
-        .into_par_iter()
-        .map(|range| {
+    let mut fails: Vec<ElementFailure> = Vec::new();
+    let mut total: Option<Vec<f64>> = None;
+    ordered_chunks(
+        model.elements.len(),
+        |range| {
             let mut vals = vec![0.0; pattern.nnz()];
             let mut fails = Vec::new();
             let mut eqs: Vec<Option<usize>> = Vec::new();
@@ -131,17 +162,15 @@ where
                 }
             }
             (vals, fails)
-        })
-        .collect();
-    let mut fails: Vec<ElementFailure> = Vec::new();
-    let mut total: Option<Vec<f64>> = None;
-    for (v, fl) in parts {
-        fails.extend(fl);
-        match &mut total {
-            None => total = Some(v),
-            Some(t) => t.iter_mut().zip(&v).for_each(|(a, b)| *a += b),
-        }
-    }
+        },
+        |(v, fl): (Vec<f64>, Vec<ElementFailure>)| {
+            fails.extend(fl);
+            match &mut total {
+                None => total = Some(v),
+                Some(t) => t.iter_mut().zip(&v).for_each(|(a, b)| *a += b),
+            }
+        },
+    );
     if !fails.is_empty() {
         fails.sort_by_key(|f| f.element);
         return Err(fails);
@@ -159,9 +188,11 @@ pub fn element_action<F>(
 where
     F: Fn(&Element) -> Result<Option<ElemMatrix>, crate::elements::ElemError> + Sync,
 {
-    let parts: Vec<(Vec<f64>, Vec<ElementFailure>)> = chunks(model.elements.len())
-        .into_par_iter()
-        .map(|range| {
+    let mut fails = Vec::new();
+    let mut y = vec![0.0; dofs.n_g()];
+    ordered_chunks(
+        model.elements.len(),
+        |range| {
             let mut y = vec![0.0; dofs.n_g()];
             let mut fails = Vec::new();
             for ei in range {
@@ -185,14 +216,12 @@ where
                 }
             }
             (y, fails)
-        })
-        .collect();
-    let mut fails = Vec::new();
-    let mut y = vec![0.0; dofs.n_g()];
-    for (v, fl) in parts {
-        fails.extend(fl);
-        y.iter_mut().zip(&v).for_each(|(a, b)| *a += b);
-    }
+        },
+        |(v, fl): (Vec<f64>, Vec<ElementFailure>)| {
+            fails.extend(fl);
+            y.iter_mut().zip(&v).for_each(|(a, b)| *a += b);
+        },
+    );
     if !fails.is_empty() {
         fails.sort_by_key(|f| f.element);
         return Err(fails);

@@ -19,10 +19,15 @@
 //! * Outer loop: accepted pairs are locked; the run repeats at new shifts until the Sturm counts
 //!   prove completeness: for a range [lo, hi] found = n(hi) - n(lo); for the lowest ND,
 //!   n(mu) - n(lo) = found below mu for a point mu just above the ND-th eigenvalue.
-//! * With two or more threads (and sequential kernels), the Sturm factorization for the
-//!   lowest ND starts on a second thread as soon as the first run's lowest ND Ritz values are
-//!   accurate (between the ND-th and the next one) and overlaps the remaining iterations; the
-//!   proof at the end is unchanged, and the ordinary check runs if it does not hold.
+//! * With sequential kernels, the Sturm check point for the lowest ND is fixed as soon as the
+//!   first run's lowest ND Ritz values are accurate (between the ND-th and the next one); with
+//!   two or more threads its factorization starts on a second thread and overlaps the
+//!   remaining iterations, with one it runs when the check is due. The proof at the end is
+//!   unchanged, and the ordinary check runs if it does not hold.
+//! * Thread count: every reduction has a fixed order (the kernels are sequential below
+//!   `factor::PAR_MIN_ORDER`; [`SymCsc::mul_block`] computes each column with the same
+//!   operations whatever the grouping), so with the assembly's fixed chunks the results are
+//!   bit-identical on any rayon pool below that order (tests/determinism.rs).
 //! * Free-free models: K is singular, so the default shift is slightly negative (a tiny
 //!   fraction of the largest diagonal ratio K_ii / M_ii) when K alone cannot be factored
 //!   safely; rigid-body modes then come out as the eigenvalues next to the shift.
@@ -86,7 +91,8 @@ impl SymCsc<'_> {
             return;
         }
         // Split into at most MUL_GROUP-wide groups, at least one per thread when there
-        // are several.
+        // are several. The split does not change the arithmetic: each column's sums run in
+        // the same order in mul_vec and every mul_fixed width.
         let threads = if n >= super::factor::PAR_MIN_ORDER {
             rayon::current_num_threads().max(1)
         } else {
@@ -935,8 +941,13 @@ pub fn solve(
     // Only where the kernels are sequential (below factor::PAR_MIN_ORDER): next to faer's
     // parallel kernels the extra thread oversubscribes the cores (measured slower: 50,700 DOF
     // 8.75 s instead of 7.36 s).
-    let speculate = rayon::current_num_threads() >= 2
-        && n < super::factor::PAR_MIN_ORDER
+    //
+    // The check point is chosen the same way with one thread: it is then factored in
+    // sequence when the Sturm check is due, so the shift sequence and the results do not
+    // depend on the thread count (a different check point could prove completeness on one
+    // pool and start another round on the other).
+    let spawn_spec = rayon::current_num_threads() >= 2;
+    let speculate = n < super::factor::PAR_MIN_ORDER
         && window.hi.is_none()
         && window.count.is_some()
         && target > 0;
@@ -945,6 +956,8 @@ pub fn solve(
     let loop_result: Result<(), EigenError> = std::thread::scope(|scope| {
         type Spec = Result<(f64, usize, EigenStats), EigenError>;
         let mut spec: Option<std::thread::ScopedJoinHandle<'_, Spec>> = None;
+        // One thread: the speculative point, factored when the check is due.
+        let mut spec_point: Option<f64> = None;
         for round in 0..rounds {
             shifts.push(sigma);
             stats.shifts += 1;
@@ -964,10 +977,14 @@ pub fn solve(
             let op = later.as_ref().unwrap_or(&first_op);
             let res = {
                 let mut probe = |c: &[(f64, f64)]| {
-                    if !speculate || spec.is_some() || round > 0 {
+                    if !speculate || spec.is_some() || spec_point.is_some() || round > 0 {
                         return;
                     }
                     if let Some(mu) = speculative_point(c, target, scale) {
+                        if !spawn_spec {
+                            spec_point = Some(mu);
+                            return;
+                        }
                         let (kk, mm) = (k, m);
                         spec = Some(scope.spawn(move || {
                             let mut st = EigenStats::default();
@@ -1015,25 +1032,37 @@ pub fn solve(
                 }
             } else if sorted.len() >= target {
                 let mut spec_chk = None;
-                if let Some(h) = spec.take() {
+                let joined = if let Some(h) = spec.take() {
                     let tw = std::time::Instant::now();
-                    let joined = h.join();
+                    let joined = h.join().ok();
                     spec_wait_s += tw.elapsed().as_secs_f64();
-                    if let Ok(Ok((mu, neg, st))) = joined {
-                        stats.factorizations += st.factorizations;
-                        stats.factor_s += st.factor_s;
-                        stats.sturm_factor_s += st.factor_s;
-                        spec_factor_s += st.factor_s;
-                        let count = neg.saturating_sub(n_lo);
-                        let found = sorted.iter().filter(|l| **l < mu).count();
-                        if found >= target && count == found {
-                            spec_chk = Some(SturmCheck {
-                                lower: None,
-                                upper: mu,
-                                count,
-                                found,
-                            });
+                    joined
+                } else {
+                    spec_point.take().map(|mu| {
+                        let mut st = EigenStats::default();
+                        let r = factor_near(symbolic, &k, &m, mu, scale, &mut st)
+                            .map(|(mu, f)| (mu, f.inertia().negative, st));
+                        if let Ok((_, _, st)) = &r {
+                            // Sequential: its time is not overlapped (cancels the += below).
+                            spec_factor_s -= st.factor_s;
                         }
+                        r
+                    })
+                };
+                if let Some(Ok((mu, neg, st))) = joined {
+                    stats.factorizations += st.factorizations;
+                    stats.factor_s += st.factor_s;
+                    stats.sturm_factor_s += st.factor_s;
+                    spec_factor_s += st.factor_s;
+                    let count = neg.saturating_sub(n_lo);
+                    let found = sorted.iter().filter(|l| **l < mu).count();
+                    if found >= target && count == found {
+                        spec_chk = Some(SturmCheck {
+                            lower: None,
+                            upper: mu,
+                            count,
+                            found,
+                        });
                     }
                 }
                 let chk = match spec_chk {

@@ -551,6 +551,7 @@ pub fn run_deck(deck: &Path) -> Result<RunOutput, RunFailure> {
                         ),
                     ));
                 }
+                ms.warnings.iter().for_each(|w| diags.push(w.clone()));
                 assemble += ms.assemble_s;
                 t.analyse += ms.modes.timing.analyse;
                 t.factor += ms.modes.timing.factor;

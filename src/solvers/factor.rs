@@ -320,6 +320,21 @@ impl LdltFactor {
         i
     }
 
+    /// Pivots with the (unpermuted) equation each belongs to, in factor order.
+    pub fn pivots_by_equation(&self) -> impl Iterator<Item = (usize, f64)> + '_ {
+        self.d
+            .iter()
+            .enumerate()
+            .map(|(k, d)| (self.symbolic.original_index(k), *d))
+    }
+
+    /// The (unpermuted) equation of the first negative pivot in factor order, if any.
+    pub fn first_negative_equation(&self) -> Option<usize> {
+        self.pivots_by_equation()
+            .find(|(_, d)| *d < 0.0)
+            .map(|(e, _)| e)
+    }
+
     /// Smallest |D| relative to the largest (a conditioning indicator).
     pub fn min_pivot_ratio(&self) -> f64 {
         let max = self.d.iter().fold(0.0f64, |a, d| a.max(d.abs()));

@@ -291,6 +291,8 @@ pub struct EigenSolution {
     pub stats: EigenStats,
     /// The operator shifts used.
     pub shifts: Vec<f64>,
+    /// Free-set equations held at zero as massless mechanisms ([`massless_mechanisms`]).
+    pub mechanisms: Vec<usize>,
 }
 
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
@@ -301,8 +303,9 @@ pub enum EigenError {
     Unbounded,
     #[error("factorization of K - sigma M failed at sigma = {sigma:e}: {error}")]
     Factor { sigma: f64, error: FactorError },
-    #[error("K has {0} negative eigenvalue(s) below the lowest shift (unstable structure)")]
-    Negative(usize),
+    /// `equation`: the free-set equation of the first negative pivot.
+    #[error("K has {count} negative eigenvalue(s) below the lowest shift (unstable structure)")]
+    Negative { count: usize, equation: Option<usize> },
     #[error("Sturm check failed after {shifts} shifts: {count} eigenvalues in the window, {found} found")]
     Incomplete {
         shifts: usize,
@@ -849,6 +852,72 @@ fn factor_near(
     Err(last.unwrap_or(EigenError::NoMass))
 }
 
+/// Relative size |D_j| / |A_jj| below which a pivot on a massless equation is round-off.
+const MECHANISM_PIVOT: f64 = 1e-11;
+
+/// Massless mechanisms: directions x with K x = 0 and M x = 0 (e.g. the rotation of a line of
+/// lumped-mass CBARs about its own axis: no torsional inertia, no stiffness). K - sigma M is
+/// then singular at every sigma, its pivot there is round-off of either sign (a false
+/// "negative eigenvalue") and the solves blow up along x. Each such direction ends in a
+/// round-off pivot on a massless equation (M_jj = 0; x lies on massless DOFs); holding that
+/// equation at zero (its off-diagonal K entries dropped) leaves every other eigenpair as it
+/// is, since x can be added to any eigenvector to zero its component j. Returns the fixed
+/// K values (None if there is no mechanism), the equations held and the factor at `sigma`.
+fn massless_mechanisms(
+    symbolic: &SymbolicFactor,
+    k: &SymCsc,
+    m: &SymCsc,
+    sigma: f64,
+    first: LdltFactor,
+    stats: &mut EigenStats,
+) -> Result<(Option<Vec<f64>>, Vec<usize>, LdltFactor), EigenError> {
+    let md = m.diagonal();
+    if md.iter().all(|v| *v > 0.0) {
+        return Ok((None, Vec::new(), first));
+    }
+    let (pattern, kd) = (k.pattern, k.diagonal());
+    let mut held: Vec<usize> = Vec::new();
+    let mut vals: Option<Vec<f64>> = None;
+    let mut f = first;
+    // Each pass holds every round-off pivot found; a mechanism hidden behind another shows
+    // after the refactorization (at most a few passes in practice).
+    for _ in 0..8 {
+        let new: Vec<usize> = f
+            .pivots_by_equation()
+            .filter(|&(j, d)| {
+                md[j] == 0.0 && d.abs() <= MECHANISM_PIVOT * (kd[j] - sigma * md[j]).abs()
+            })
+            .map(|(j, _)| j)
+            .filter(|j| !held.contains(j))
+            .collect();
+        if new.is_empty() {
+            break;
+        }
+        held.extend(&new);
+        let v = vals.get_or_insert_with(|| k.values.to_vec());
+        let (cp, ri) = (pattern.col_ptr(), pattern.row_idx());
+        for c in 0..pattern.n() {
+            for p in cp[c]..cp[c + 1] {
+                let r = ri[p];
+                if r != c && (held.contains(&r) || held.contains(&c)) {
+                    v[p] = 0.0;
+                }
+            }
+        }
+        // A held equation whose diagonal is zero would stay singular: give it K's scale.
+        for &j in &new {
+            let pd = pattern.diag_position(j);
+            if v[pd] <= 0.0 {
+                v[pd] = kd.iter().fold(0.0f64, |a, x| a.max(x.abs())).max(1.0);
+            }
+        }
+        let kf = SymCsc { pattern, values: v };
+        f = factor_at(symbolic, &kf, m, sigma, stats)?;
+    }
+    held.sort_unstable();
+    Ok((vals, held, f))
+}
+
 /// Solve K x = lambda M x for the eigenvalues in `window`.
 pub fn solve(
     symbolic: &SymbolicFactor,
@@ -876,9 +945,14 @@ pub fn solve(
     let mut rng = Rng(params.seed | 1);
     let lo = window.lo.unwrap_or(f64::NEG_INFINITY);
     let hi = window.hi.unwrap_or(f64::INFINITY);
-    // Lower end: Sturm count there, and the first operator.
+    // Lower end: Sturm count there, and the first operator (after holding massless
+    // mechanisms, which make every K - sigma M singular).
+    let mut held_values: Option<Vec<f64>> = None;
+    let mut mechanisms = Vec::new();
     let (mut sigma, first, n_lo) = if let Some(l) = window.lo {
         let (s, f) = factor_near(symbolic, &k, &m, l, scale, &mut stats)?;
+        let (v, held, f) = massless_mechanisms(symbolic, &k, &m, s, f, &mut stats)?;
+        (held_values, mechanisms) = (v, held);
         let c = f.inertia().negative;
         (s, f, c)
     } else {
@@ -889,13 +963,25 @@ pub fn solve(
             Some(f) if f.inertia().negative == 0 && f.min_pivot_ratio() > 1e-9 => (0.0, f, 0),
             _ => {
                 let (s, f) = factor_near(symbolic, &k, &m, -1e-8 * scale, scale, &mut stats)?;
+                let (v, held, f) = massless_mechanisms(symbolic, &k, &m, s, f, &mut stats)?;
+                (held_values, mechanisms) = (v, held);
                 let neg = f.inertia().negative;
                 if neg > 0 {
-                    return Err(EigenError::Negative(neg));
+                    return Err(EigenError::Negative {
+                        count: neg,
+                        equation: f.first_negative_equation(),
+                    });
                 }
                 (s, f, 0)
             }
         }
+    };
+    let k = match &held_values {
+        Some(v) => SymCsc {
+            pattern: k.pattern,
+            values: v,
+        },
+        None => k,
     };
     let n_hi = match window.hi {
         Some(h) => {
@@ -1155,6 +1241,7 @@ pub fn solve(
         sturm,
         stats,
         shifts,
+        mechanisms,
     })
 }
 

@@ -119,6 +119,9 @@ pub struct Modes {
     pub timing: ModeTiming,
     /// Nonzeros of L.
     pub nnz_l: usize,
+    /// Free-set equations held at zero as massless mechanisms (K x = M x = 0 along them; see
+    /// `lanczos::massless_mechanisms`); their components are 0 in every shape.
+    pub mechanisms: Vec<usize>,
 }
 
 impl Modes {
@@ -282,6 +285,7 @@ pub fn solve_with(
             post,
         },
         nnz_l: symbolic.nnz_l(),
+        mechanisms: sol.mechanisms,
     })
 }
 
@@ -299,6 +303,8 @@ pub struct ModalSolution {
     /// Assembly of K and M [s].
     pub assemble_s: f64,
     pub request: ModeRequest,
+    /// Warnings of the solve (W3105: massless mechanisms held), for the caller to report.
+    pub warnings: Vec<Diagnostic>,
 }
 
 /// Normal modes of one subcase: its SPC set and METHOD (EIGRL). Diagnostics name the
@@ -382,28 +388,10 @@ pub fn solve_model_with(
             m.timing.analyse = analyse_s;
             m
         })
-        .map_err(|e| {
-        vec![match e {
-            ModesError::Eigen(EigenError::Factor { sigma, error }) => {
-                let d = super::statics::factor_diag(model, &dofs, error);
-                Diagnostic::error(
-                    "E3102",
-                    format!(
-                        "subcase {}: K - sigma M cannot be factored at sigma = {sigma:e}: {}",
-                        subcase.id, d.message
-                    ),
-                )
-            }
-            ModesError::Eigen(EigenError::NoMass) => Diagnostic::error(
-                "E3103",
-                format!(
-                    "subcase {}: the model has no mass on its free DOFs (give MAT1 RHO, CONM2 or NSM)",
-                    subcase.id
-                ),
-            ),
-            other => Diagnostic::error("E3104", format!("subcase {}: {other}", subcase.id)),
-        }]
-    })?;
+        .map_err(|e| vec![modes_diag(model, &dofs, subcase, e)])?;
+    let warnings = mechanism_warning(model, &dofs, subcase, &modes.mechanisms)
+        .into_iter()
+        .collect();
     // Constrained components are 0 in a mode shape (enforced SPC values do not apply).
     let shapes_g = (0..modes.len())
         .map(|i| {
@@ -425,5 +413,134 @@ pub fn solve_model_with(
         shapes_g,
         assemble_s,
         request: *request,
+        warnings,
     })
+}
+
+/// "GRID g component c" of a free-set equation, with the grid's span.
+fn equation_location(
+    model: &Model,
+    dofs: &DofMap,
+    eq: usize,
+) -> (String, Option<crate::diag::Span>) {
+    match dofs.node_of_eq(eq) {
+        Some((n, c)) => (
+            format!("GRID {} component {}", model.node(n).id, c + 1),
+            model.node(n).span,
+        ),
+        None => (format!("free equation {eq}"), None),
+    }
+}
+
+/// Where a subcase's modal request comes from: "subcase 1 (METHOD = 10, EIGRL 10)".
+fn request_location(subcase: &Subcase) -> String {
+    match subcase.method {
+        Some(sid) => format!(
+            "subcase {} (METHOD = {}, EIGRL {})",
+            subcase.id, sid.0, sid.0
+        ),
+        None => format!("subcase {}", subcase.id),
+    }
+}
+
+/// A failed modal solve as a diagnostic naming where it arose: the GRID and component of the
+/// failing pivot, or the subcase and its EIGRL.
+fn modes_diag(model: &Model, dofs: &DofMap, subcase: &Subcase, e: ModesError) -> Diagnostic {
+    let at = request_location(subcase);
+    match e {
+        ModesError::Eigen(EigenError::Factor { sigma, error }) => {
+            let d = super::statics::factor_diag(model, dofs, error);
+            let mut out = Diagnostic::error(
+                "E3102",
+                format!(
+                    "{at}: K - sigma M cannot be factored at sigma = {sigma:e}: {}",
+                    d.message
+                ),
+            )
+            .with_span_opt(d.span);
+            out.help = d.help;
+            out
+        }
+        ModesError::Eigen(EigenError::NoMass) => Diagnostic::error(
+            "E3103",
+            format!(
+                "{at}: the model has no mass on its free DOFs (give MAT1 RHO, CONM2 or NSM)"
+            ),
+        ),
+        ModesError::Eigen(EigenError::Negative { count, equation }) => {
+            let (what, span) = match equation {
+                Some(eq) => {
+                    let (w, s) = equation_location(model, dofs, eq);
+                    (format!(", the first negative pivot at {w}"), s)
+                }
+                None => (String::new(), None),
+            };
+            Diagnostic::error(
+                "E3104",
+                format!(
+                    "{at}: K has {count} negative eigenvalue(s) below the lowest shift (unstable structure){what}"
+                ),
+            )
+            .with_span_opt(span)
+            .with_help(
+                "look for a negative stiffness (CELAS K < 0, GENEL) or a buckled preload near that grid",
+            )
+        }
+        ModesError::Eigen(EigenError::Incomplete {
+            shifts,
+            count,
+            found,
+        }) => Diagnostic::error(
+            "E3104",
+            format!(
+                "{at}: Sturm check failed after {shifts} shifts: {count} eigenvalues in the window, {found} found"
+            ),
+        )
+        .with_card("EIGRL")
+        .with_help("ask for fewer roots (ND) or a narrower range (V1, V2) on the EIGRL"),
+        ModesError::Eigen(EigenError::Unbounded) => Diagnostic::error(
+            "E3104",
+            format!("{at}: EIGRL gives neither ND nor V2: nothing to compute"),
+        )
+        .with_card("EIGRL"),
+        ModesError::Analyse(error) => Diagnostic::error(
+            "E3104",
+            format!("{at}: symbolic analysis of K and M failed: {error}"),
+        ),
+    }
+}
+
+/// W3105 naming the grids and components held as massless mechanisms, if any.
+fn mechanism_warning(
+    model: &Model,
+    dofs: &DofMap,
+    subcase: &Subcase,
+    eqs: &[usize],
+) -> Option<Diagnostic> {
+    let first = *eqs.first()?;
+    let names: Vec<String> = eqs
+        .iter()
+        .take(10)
+        .map(|&e| equation_location(model, dofs, e).0)
+        .collect();
+    let more = if eqs.len() > 10 {
+        format!(" and {} more", eqs.len() - 10)
+    } else {
+        String::new()
+    };
+    Some(
+        Diagnostic::warning(
+            "W3105",
+            format!(
+                "subcase {}: {} massless mechanism(s) (motion with neither stiffness nor mass) held at zero at {}{more}: they are not modes",
+                subcase.id,
+                eqs.len(),
+                names.join(", ")
+            ),
+        )
+        .with_span_opt(equation_location(model, dofs, first).1)
+        .with_help(
+            "a line of CBAR/CBEAM with lumped mass has no torsional inertia, so its rotation about its own axis is massless: PARAM,COUPMASS,1 (consistent mass, torsional inertia) gives it its rigid-body mode",
+        ),
+    )
 }

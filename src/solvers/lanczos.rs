@@ -19,10 +19,15 @@
 //! * Outer loop: accepted pairs are locked; the run repeats at new shifts until the Sturm counts
 //!   prove completeness: for a range [lo, hi] found = n(hi) - n(lo); for the lowest ND,
 //!   n(mu) - n(lo) = found below mu for a point mu just above the ND-th eigenvalue.
-//! * With two or more threads (and sequential kernels), the Sturm factorization for the
-//!   lowest ND starts on a second thread as soon as the first run's lowest ND Ritz values are
-//!   accurate (between the ND-th and the next one) and overlaps the remaining iterations; the
-//!   proof at the end is unchanged, and the ordinary check runs if it does not hold.
+//! * With sequential kernels, the Sturm check point for the lowest ND is fixed as soon as the
+//!   first run's lowest ND Ritz values are accurate (between the ND-th and the next one); with
+//!   two or more threads its factorization starts on a second thread and overlaps the
+//!   remaining iterations, with one it runs when the check is due. The proof at the end is
+//!   unchanged, and the ordinary check runs if it does not hold.
+//! * Thread count: every reduction has a fixed order (the kernels are sequential below
+//!   `factor::PAR_MIN_ORDER`; [`SymCsc::mul_block`] computes each column with the same
+//!   operations whatever the grouping), so with the assembly's fixed chunks the results are
+//!   bit-identical on any rayon pool below that order (tests/determinism.rs).
 //! * Free-free models: K is singular, so the default shift is slightly negative (a tiny
 //!   fraction of the largest diagonal ratio K_ii / M_ii) when K alone cannot be factored
 //!   safely; rigid-body modes then come out as the eigenvalues next to the shift.
@@ -86,7 +91,8 @@ impl SymCsc<'_> {
             return;
         }
         // Split into at most MUL_GROUP-wide groups, at least one per thread when there
-        // are several.
+        // are several. The split does not change the arithmetic: each column's sums run in
+        // the same order in mul_vec and every mul_fixed width.
         let threads = if n >= super::factor::PAR_MIN_ORDER {
             rayon::current_num_threads().max(1)
         } else {
@@ -285,6 +291,8 @@ pub struct EigenSolution {
     pub stats: EigenStats,
     /// The operator shifts used.
     pub shifts: Vec<f64>,
+    /// Free-set equations held at zero as massless mechanisms ([`massless_mechanisms`]).
+    pub mechanisms: Vec<usize>,
 }
 
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
@@ -295,8 +303,9 @@ pub enum EigenError {
     Unbounded,
     #[error("factorization of K - sigma M failed at sigma = {sigma:e}: {error}")]
     Factor { sigma: f64, error: FactorError },
-    #[error("K has {0} negative eigenvalue(s) below the lowest shift (unstable structure)")]
-    Negative(usize),
+    /// `equation`: the free-set equation of the first negative pivot.
+    #[error("K has {count} negative eigenvalue(s) below the lowest shift (unstable structure)")]
+    Negative { count: usize, equation: Option<usize> },
     #[error("Sturm check failed after {shifts} shifts: {count} eigenvalues in the window, {found} found")]
     Incomplete {
         shifts: usize,
@@ -843,6 +852,72 @@ fn factor_near(
     Err(last.unwrap_or(EigenError::NoMass))
 }
 
+/// Relative size |D_j| / |A_jj| below which a pivot on a massless equation is round-off.
+const MECHANISM_PIVOT: f64 = 1e-11;
+
+/// Massless mechanisms: directions x with K x = 0 and M x = 0 (e.g. the rotation of a line of
+/// lumped-mass CBARs about its own axis: no torsional inertia, no stiffness). K - sigma M is
+/// then singular at every sigma, its pivot there is round-off of either sign (a false
+/// "negative eigenvalue") and the solves blow up along x. Each such direction ends in a
+/// round-off pivot on a massless equation (M_jj = 0; x lies on massless DOFs); holding that
+/// equation at zero (its off-diagonal K entries dropped) leaves every other eigenpair as it
+/// is, since x can be added to any eigenvector to zero its component j. Returns the fixed
+/// K values (None if there is no mechanism), the equations held and the factor at `sigma`.
+fn massless_mechanisms(
+    symbolic: &SymbolicFactor,
+    k: &SymCsc,
+    m: &SymCsc,
+    sigma: f64,
+    first: LdltFactor,
+    stats: &mut EigenStats,
+) -> Result<(Option<Vec<f64>>, Vec<usize>, LdltFactor), EigenError> {
+    let md = m.diagonal();
+    if md.iter().all(|v| *v > 0.0) {
+        return Ok((None, Vec::new(), first));
+    }
+    let (pattern, kd) = (k.pattern, k.diagonal());
+    let mut held: Vec<usize> = Vec::new();
+    let mut vals: Option<Vec<f64>> = None;
+    let mut f = first;
+    // Each pass holds every round-off pivot found; a mechanism hidden behind another shows
+    // after the refactorization (at most a few passes in practice).
+    for _ in 0..8 {
+        let new: Vec<usize> = f
+            .pivots_by_equation()
+            .filter(|&(j, d)| {
+                md[j] == 0.0 && d.abs() <= MECHANISM_PIVOT * (kd[j] - sigma * md[j]).abs()
+            })
+            .map(|(j, _)| j)
+            .filter(|j| !held.contains(j))
+            .collect();
+        if new.is_empty() {
+            break;
+        }
+        held.extend(&new);
+        let v = vals.get_or_insert_with(|| k.values.to_vec());
+        let (cp, ri) = (pattern.col_ptr(), pattern.row_idx());
+        for c in 0..pattern.n() {
+            for p in cp[c]..cp[c + 1] {
+                let r = ri[p];
+                if r != c && (held.contains(&r) || held.contains(&c)) {
+                    v[p] = 0.0;
+                }
+            }
+        }
+        // A held equation whose diagonal is zero would stay singular: give it K's scale.
+        for &j in &new {
+            let pd = pattern.diag_position(j);
+            if v[pd] <= 0.0 {
+                v[pd] = kd.iter().fold(0.0f64, |a, x| a.max(x.abs())).max(1.0);
+            }
+        }
+        let kf = SymCsc { pattern, values: v };
+        f = factor_at(symbolic, &kf, m, sigma, stats)?;
+    }
+    held.sort_unstable();
+    Ok((vals, held, f))
+}
+
 /// Solve K x = lambda M x for the eigenvalues in `window`.
 pub fn solve(
     symbolic: &SymbolicFactor,
@@ -870,9 +945,14 @@ pub fn solve(
     let mut rng = Rng(params.seed | 1);
     let lo = window.lo.unwrap_or(f64::NEG_INFINITY);
     let hi = window.hi.unwrap_or(f64::INFINITY);
-    // Lower end: Sturm count there, and the first operator.
+    // Lower end: Sturm count there, and the first operator (after holding massless
+    // mechanisms, which make every K - sigma M singular).
+    let mut held_values: Option<Vec<f64>> = None;
+    let mut mechanisms = Vec::new();
     let (mut sigma, first, n_lo) = if let Some(l) = window.lo {
         let (s, f) = factor_near(symbolic, &k, &m, l, scale, &mut stats)?;
+        let (v, held, f) = massless_mechanisms(symbolic, &k, &m, s, f, &mut stats)?;
+        (held_values, mechanisms) = (v, held);
         let c = f.inertia().negative;
         (s, f, c)
     } else {
@@ -883,13 +963,25 @@ pub fn solve(
             Some(f) if f.inertia().negative == 0 && f.min_pivot_ratio() > 1e-9 => (0.0, f, 0),
             _ => {
                 let (s, f) = factor_near(symbolic, &k, &m, -1e-8 * scale, scale, &mut stats)?;
+                let (v, held, f) = massless_mechanisms(symbolic, &k, &m, s, f, &mut stats)?;
+                (held_values, mechanisms) = (v, held);
                 let neg = f.inertia().negative;
                 if neg > 0 {
-                    return Err(EigenError::Negative(neg));
+                    return Err(EigenError::Negative {
+                        count: neg,
+                        equation: f.first_negative_equation(),
+                    });
                 }
                 (s, f, 0)
             }
         }
+    };
+    let k = match &held_values {
+        Some(v) => SymCsc {
+            pattern: k.pattern,
+            values: v,
+        },
+        None => k,
     };
     let n_hi = match window.hi {
         Some(h) => {
@@ -935,8 +1027,13 @@ pub fn solve(
     // Only where the kernels are sequential (below factor::PAR_MIN_ORDER): next to faer's
     // parallel kernels the extra thread oversubscribes the cores (measured slower: 50,700 DOF
     // 8.75 s instead of 7.36 s).
-    let speculate = rayon::current_num_threads() >= 2
-        && n < super::factor::PAR_MIN_ORDER
+    //
+    // The check point is chosen the same way with one thread: it is then factored in
+    // sequence when the Sturm check is due, so the shift sequence and the results do not
+    // depend on the thread count (a different check point could prove completeness on one
+    // pool and start another round on the other).
+    let spawn_spec = rayon::current_num_threads() >= 2;
+    let speculate = n < super::factor::PAR_MIN_ORDER
         && window.hi.is_none()
         && window.count.is_some()
         && target > 0;
@@ -945,6 +1042,8 @@ pub fn solve(
     let loop_result: Result<(), EigenError> = std::thread::scope(|scope| {
         type Spec = Result<(f64, usize, EigenStats), EigenError>;
         let mut spec: Option<std::thread::ScopedJoinHandle<'_, Spec>> = None;
+        // One thread: the speculative point, factored when the check is due.
+        let mut spec_point: Option<f64> = None;
         for round in 0..rounds {
             shifts.push(sigma);
             stats.shifts += 1;
@@ -964,10 +1063,14 @@ pub fn solve(
             let op = later.as_ref().unwrap_or(&first_op);
             let res = {
                 let mut probe = |c: &[(f64, f64)]| {
-                    if !speculate || spec.is_some() || round > 0 {
+                    if !speculate || spec.is_some() || spec_point.is_some() || round > 0 {
                         return;
                     }
                     if let Some(mu) = speculative_point(c, target, scale) {
+                        if !spawn_spec {
+                            spec_point = Some(mu);
+                            return;
+                        }
                         let (kk, mm) = (k, m);
                         spec = Some(scope.spawn(move || {
                             let mut st = EigenStats::default();
@@ -1015,25 +1118,37 @@ pub fn solve(
                 }
             } else if sorted.len() >= target {
                 let mut spec_chk = None;
-                if let Some(h) = spec.take() {
+                let joined = if let Some(h) = spec.take() {
                     let tw = std::time::Instant::now();
-                    let joined = h.join();
+                    let joined = h.join().ok();
                     spec_wait_s += tw.elapsed().as_secs_f64();
-                    if let Ok(Ok((mu, neg, st))) = joined {
-                        stats.factorizations += st.factorizations;
-                        stats.factor_s += st.factor_s;
-                        stats.sturm_factor_s += st.factor_s;
-                        spec_factor_s += st.factor_s;
-                        let count = neg.saturating_sub(n_lo);
-                        let found = sorted.iter().filter(|l| **l < mu).count();
-                        if found >= target && count == found {
-                            spec_chk = Some(SturmCheck {
-                                lower: None,
-                                upper: mu,
-                                count,
-                                found,
-                            });
+                    joined
+                } else {
+                    spec_point.take().map(|mu| {
+                        let mut st = EigenStats::default();
+                        let r = factor_near(symbolic, &k, &m, mu, scale, &mut st)
+                            .map(|(mu, f)| (mu, f.inertia().negative, st));
+                        if let Ok((_, _, st)) = &r {
+                            // Sequential: its time is not overlapped (cancels the += below).
+                            spec_factor_s -= st.factor_s;
                         }
+                        r
+                    })
+                };
+                if let Some(Ok((mu, neg, st))) = joined {
+                    stats.factorizations += st.factorizations;
+                    stats.factor_s += st.factor_s;
+                    stats.sturm_factor_s += st.factor_s;
+                    spec_factor_s += st.factor_s;
+                    let count = neg.saturating_sub(n_lo);
+                    let found = sorted.iter().filter(|l| **l < mu).count();
+                    if found >= target && count == found {
+                        spec_chk = Some(SturmCheck {
+                            lower: None,
+                            upper: mu,
+                            count,
+                            found,
+                        });
                     }
                 }
                 let chk = match spec_chk {
@@ -1126,6 +1241,7 @@ pub fn solve(
         sturm,
         stats,
         shifts,
+        mechanisms,
     })
 }
 

@@ -173,6 +173,7 @@ pub fn run(a: &DteArgs) -> Result<Outcome, CliError> {
         return Ok(Outcome::Success);
     };
     let speeds = sweep::parse_speeds(spec).map_err(err)?;
+    sweep::check_sweep(&sim, &speeds).map_err(err)?;
     let torque = a.torque.unwrap_or(params.pinion_torque_nm);
     let pb = indicatif::ProgressBar::new(speeds.len() as u64);
     pb.set_style(

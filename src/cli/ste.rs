@@ -108,6 +108,9 @@ pub fn run(args: &SteArgs) -> Result<Outcome, CliError> {
     };
     let model = SteModel::new(&rig, &opts)
         .map_err(|e| CliError::new(format!("error: {}: {e}", args.input.display())))?;
+    model
+        .check_torque_sweep(torques.len())
+        .map_err(|e| CliError::new(format!("error: --sweep-torque / --torque: {e}")))?;
     for w in &model.warnings {
         eprintln!("warning: {w}");
     }

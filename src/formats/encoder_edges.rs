@@ -9,6 +9,7 @@
 use super::csvmeta::{self, CsvMeta};
 use super::te_record::Source;
 use super::FormatError;
+use crate::gear::limits;
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -77,12 +78,53 @@ impl EncoderEdges {
         let (lines_input, lines_output) = lines(path, &meta)?;
         let pinion_speed_hz = meta.require_f64(path, "pinion_speed_hz")?;
         let pinion_torque_nm = meta.require_f64(path, "pinion_torque_nm")?;
-        if pinion_speed_hz < 0.0 {
+        if pinion_speed_hz <= 0.0 {
             let l = meta.require(path, "pinion_speed_hz")?.line;
             return Err(FormatError::new(
                 path,
                 l,
-                "metadata `pinion_speed_hz` must be >= 0",
+                "metadata `pinion_speed_hz` must be > 0: edges come from a turning shaft, and the \
+                 declared lines per revolution are checked against the edge rate at this speed",
+            ));
+        }
+        super::te_record::check_meta_ranges(
+            path,
+            &meta,
+            pinion_teeth,
+            gear_teeth,
+            pinion_speed_hz,
+            pinion_torque_nm,
+        )?;
+        for (k, v) in [
+            ("lines_per_rev_input", lines_input),
+            ("lines_per_rev_output", lines_output),
+        ] {
+            if v > limits::MAX_LINES_PER_REV {
+                let key = if meta.get("lines_per_rev").is_some() {
+                    "lines_per_rev"
+                } else {
+                    k
+                };
+                return Err(FormatError::new(
+                    path,
+                    meta.get(key).map_or(0, |e| e.line),
+                    format!(
+                        "metadata `{key}`: {v} lines exceed the limit {}",
+                        limits::MAX_LINES_PER_REV
+                    ),
+                ));
+            }
+        }
+        // Bound the file before the edge vectors are allocated.
+        if rows.len() > 2 * limits::MAX_EDGES {
+            return Err(FormatError::new(
+                path,
+                meta.header_line,
+                format!(
+                    "{} data rows exceed the limit of {} edges per shaft (docs/SIGNAL.md, Limits)",
+                    rows.len(),
+                    limits::MAX_EDGES
+                ),
             ));
         }
         let source = match meta.get("source") {
@@ -211,7 +253,7 @@ impl EncoderEdges {
                 ));
             }
         }
-        Ok(EncoderEdges {
+        let edges = EncoderEdges {
             pinion_teeth,
             gear_teeth,
             lines_input,
@@ -224,7 +266,9 @@ impl EncoderEdges {
             extra,
             input_s,
             output_s,
-        })
+        };
+        check_lines_against_rate(path, &meta, &edges)?;
+        Ok(edges)
     }
 
     /// Render as `encoder-edges/1` text; rows of both shafts merged by time (input first on
@@ -275,6 +319,61 @@ impl EncoderEdges {
     }
 }
 
+/// Declared lines per revolution against the data: each shaft's mean edge rate over its speed
+/// (the declared pinion speed; the gear turns at z_pinion / z_gear of it) gives the lines the
+/// edges imply. A wrong `lines_per_rev` scales every angle and the whole TE; refuse it.
+fn check_lines_against_rate(
+    path: &Path,
+    meta: &CsvMeta,
+    e: &EncoderEdges,
+) -> Result<(), FormatError> {
+    let gear_hz = e.pinion_speed_hz * e.pinion_teeth as f64 / e.gear_teeth as f64;
+    for (shaft, times, declared, hz, key) in [
+        (
+            "input",
+            &e.input_s,
+            e.lines_input,
+            e.pinion_speed_hz,
+            "lines_per_rev_input",
+        ),
+        (
+            "output",
+            &e.output_s,
+            e.lines_output,
+            gear_hz,
+            "lines_per_rev_output",
+        ),
+    ] {
+        let n = times.len();
+        let span = times[n - 1] - times[0];
+        let rate = (n - 1) as f64 / span;
+        let implied = rate / hz;
+        if (implied / declared as f64 - 1.0).abs() <= limits::LINES_RATE_TOLERANCE {
+            continue;
+        }
+        let key = if meta.get("lines_per_rev").is_some() {
+            "lines_per_rev"
+        } else {
+            key
+        };
+        return Err(FormatError::new(
+            path,
+            meta.get(key).map_or(0, |m| m.line),
+            format!(
+                "metadata `{key}` = {declared} disagrees with the data: the {shaft} shaft's {n} edges \
+                 in {span:.6} s ({rate:.1} edges/s) at {hz:.6} Hz (pinion_speed_hz = {} with {}:{} \
+                 teeth) imply {implied:.1} lines per revolution (tolerance {:.0} %); check `{key}` \
+                 and `pinion_speed_hz`",
+                e.pinion_speed_hz,
+                e.pinion_teeth,
+                e.gear_teeth,
+                100.0 * limits::LINES_RATE_TOLERANCE
+            ),
+        ));
+    }
+    Ok(())
+}
+
 /// `lines_per_rev` for both encoders, or `lines_per_rev_input` and `lines_per_rev_output`.
 fn lines(path: &Path, meta: &CsvMeta) -> Result<(u32, u32), FormatError> {
     let both = meta.optional_u32(path, "lines_per_rev")?;
@@ -317,12 +416,21 @@ mod tests {
     use super::*;
 
     fn sample() -> String {
+        sample_with(0.0038)
+    }
+
+    /// 100 lines on the input at 4 Hz (400 edges/s); the output step sets its line count:
+    /// 0.0038 s is 100.7 lines on the 32:49 gear (2.61 Hz).
+    fn sample_with(output_step_s: f64) -> String {
         let mut s = String::from(
             "# format = encoder-edges/1\n# pinion_teeth = 32\n# gear_teeth = 49\n# lines_per_rev = 100\n# pinion_speed_hz = 4\n# pinion_torque_nm = 40\n# encoder_input = I\n# encoder_output = II\n# rig = test\nshaft,edge,time_s\n",
         );
         for k in 0..10 {
             s.push_str(&format!("input,{k},{:.10}\n", k as f64 * 0.0025));
-            s.push_str(&format!("output,{k},{:.10}\n", 0.001 + k as f64 * 0.0038));
+            s.push_str(&format!(
+                "output,{k},{:.10}\n",
+                0.001 + k as f64 * output_step_s
+            ));
         }
         s
     }
@@ -341,7 +449,8 @@ mod tests {
 
     #[test]
     fn separate_line_counts() {
-        let t = sample().replace(
+        // 150 lines on the 2.612 Hz gear: 391.8 edges/s.
+        let t = sample_with(1.0 / 391.8367).replace(
             "# lines_per_rev = 100\n",
             "# lines_per_rev_input = 100\n# lines_per_rev_output = 150\n",
         );
@@ -376,5 +485,35 @@ mod tests {
         let cols = sample().replace("shaft,edge,time_s", "shaft,edge,time");
         let e = EncoderEdges::parse(Path::new("e.csv"), &cols).unwrap_err();
         assert_eq!(e.line, 10);
+    }
+
+    /// Issue 21: declared lines are checked against the edge rate (input at the pinion speed,
+    /// output at z1/z2 of it), naming the key, the declared and the implied count.
+    #[test]
+    fn declared_lines_must_match_the_edge_rate() {
+        for (declared, line) in [(1, 4), (36, 4), (102, 4)] {
+            let t = sample().replace(
+                "# lines_per_rev = 100\n",
+                &format!("# lines_per_rev = {declared}\n"),
+            );
+            let e = EncoderEdges::parse(Path::new("e.csv"), &t).unwrap_err();
+            assert_eq!(e.line, line, "{e}");
+            assert!(
+                e.message.starts_with(&format!(
+                    "metadata `lines_per_rev` = {declared} disagrees with the data"
+                )) && e.message.contains("imply 100.0 lines per revolution"),
+                "{e}"
+            );
+        }
+        // Within 1 % of the implied 100 (input) and 100.7 (output) is accepted; a gear 2 %
+        // faster than its teeth allow is not.
+        let t = sample().replace("# lines_per_rev = 100\n", "# lines_per_rev = 101\n");
+        assert!(EncoderEdges::parse(Path::new("e.csv"), &t).is_ok());
+        let fast = EncoderEdges::parse(Path::new("e.csv"), &sample_with(0.0038 / 1.02));
+        let e = fast.unwrap_err();
+        assert!(e.message.contains("the output shaft's 10 edges"), "{e}");
+        let still = sample().replace("pinion_speed_hz = 4", "pinion_speed_hz = 0");
+        let e = EncoderEdges::parse(Path::new("e.csv"), &still).unwrap_err();
+        assert!(e.message.contains("must be > 0"), "{e}");
     }
 }

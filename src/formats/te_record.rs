@@ -4,6 +4,7 @@
 
 use super::csvmeta::{self, CsvMeta};
 use super::FormatError;
+use crate::gear::limits;
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -112,6 +113,17 @@ impl TeRecord {
                 "pinion_speed_hz must be >= 0 (0 for a static record)",
             ));
         }
+        check_meta_ranges(
+            path,
+            &meta,
+            pinion_teeth,
+            gear_teeth,
+            pinion_speed_hz,
+            pinion_torque_nm,
+        )?;
+        // Bound the record before anything is allocated for it.
+        limits::check_record_samples("data rows", rows.len() as u128)
+            .map_err(|m| FormatError::new(path, meta.header_line, m))?;
         let source = match meta.get("source") {
             None => None,
             Some(e) => Some(match e.value.as_str() {
@@ -157,6 +169,18 @@ impl TeRecord {
             let t_col = a.len() + 2;
             let a: f64 = parse_cell(path, ln, a_col, "pinion_angle_rad", a)?;
             let t: f64 = parse_cell(path, ln, t_col, "te_arcsec", t)?;
+            if t.abs() > limits::MAX_TE_ARCSEC {
+                return Err(FormatError::new(
+                    path,
+                    ln,
+                    format!(
+                        "te_arcsec: {t:e} arcsec is beyond any transmission error (|TE| <= {:.0} \
+                         arcsec = 1 rad)",
+                        limits::MAX_TE_ARCSEC
+                    ),
+                )
+                .at(t_col));
+            }
             if let Some(&prev) = angle.last() {
                 if a <= prev {
                     return Err(FormatError::new(
@@ -217,6 +241,51 @@ impl TeRecord {
     pub fn write(&self, path: &Path) -> Result<(), crate::fsio::WriteError> {
         crate::fsio::write_file(path, self.to_text().as_bytes())
     }
+}
+
+/// Teeth, speed and torque of a record or an edge file against `gear::limits`, with the line of
+/// the metadata key.
+pub(crate) fn check_meta_ranges(
+    path: &Path,
+    meta: &CsvMeta,
+    pinion_teeth: u32,
+    gear_teeth: u32,
+    pinion_speed_hz: f64,
+    pinion_torque_nm: f64,
+) -> Result<(), FormatError> {
+    let line = |k: &str| meta.get(k).map_or(0, |e| e.line);
+    for (k, z) in [("pinion_teeth", pinion_teeth), ("gear_teeth", gear_teeth)] {
+        if z > limits::MAX_TEETH {
+            return Err(FormatError::new(
+                path,
+                line(k),
+                format!(
+                    "metadata `{k}`: {z} teeth exceed the limit {}",
+                    limits::MAX_TEETH
+                ),
+            ));
+        }
+    }
+    limits::RECORD_SPEED_HZ
+        .check(pinion_speed_hz)
+        .map_err(|m| {
+            FormatError::new(
+                path,
+                line("pinion_speed_hz"),
+                format!("metadata `pinion_speed_hz`: {m}"),
+            )
+        })?;
+    if pinion_torque_nm.abs() > limits::TORQUE_NM.max {
+        return Err(FormatError::new(
+            path,
+            line("pinion_torque_nm"),
+            format!(
+                "metadata `pinion_torque_nm`: |{pinion_torque_nm}| N m exceeds {:e} N m",
+                limits::TORQUE_NM.max
+            ),
+        ));
+    }
+    Ok(())
 }
 
 fn parse_cell(
@@ -340,6 +409,22 @@ mod tests {
         let nan = sample(1024).replace(",0.841471\n", ",NaN\n");
         let e = TeRecord::parse(Path::new("x.csv"), &nan).unwrap_err();
         assert!(e.message.contains("NaN"), "{e}");
+    }
+
+    /// Issue 21: a TE of 1e300 arcsec was read and reported as "RMS inf"; it is refused at
+    /// its line and column.
+    #[test]
+    fn te_beyond_one_radian_is_refused_with_its_line() {
+        let huge = sample(1024).replace(",0.841471\n", ",1e300\n");
+        let e = TeRecord::parse(Path::new("x.csv"), &huge).unwrap_err();
+        assert_eq!((e.line, e.column), (9, Some(13)), "{e}");
+        assert!(e.message.starts_with("te_arcsec: 1e300 arcsec"), "{e}");
+        // One radian is the bound: just inside is accepted.
+        let big = sample(1024).replace(",0.841471\n", ",206264\n");
+        assert!(TeRecord::parse(Path::new("x.csv"), &big).is_ok());
+        let fast = sample(1024).replace("pinion_speed_hz = 4", "pinion_speed_hz = 1e308");
+        let e = TeRecord::parse(Path::new("x.csv"), &fast).unwrap_err();
+        assert!(e.message.contains("pinion_speed_hz") && e.line == 4, "{e}");
     }
 
     #[test]

@@ -436,17 +436,21 @@ impl PairGeometry {
 
 fn wheel(d: &GearData, name: &str) -> Result<WheelGeometry, GeometryError> {
     let f = |k: &str| format!("{name}.{k}");
-    if d.teeth < 5 {
+    if !(5..=super::limits::MAX_TEETH).contains(&d.teeth) {
         return Err(gerr(
             f("teeth"),
-            format!("{} teeth: need at least 5", d.teeth),
+            format!(
+                "{} teeth: expected 5..={} (docs/RIG.md, Limits)",
+                d.teeth,
+                super::limits::MAX_TEETH
+            ),
         ));
     }
-    if !(d.module_m.is_finite() && d.module_m > 0.0 && d.module_m < 1.0) {
+    if !(super::limits::MODULE_M.contains(d.module_m) && d.module_m < 1.0) {
         return Err(gerr(
             f("module_m"),
             format!(
-                "{} m: must be > 0 and in metres (e.g. 3.0788e-3)",
+                "{} m: must be in [1e-5, 1) m, in metres (e.g. 3.0788e-3)",
                 d.module_m
             ),
         ));
@@ -457,10 +461,10 @@ fn wheel(d: &GearData, name: &str) -> Result<WheelGeometry, GeometryError> {
             format!("{} deg: expected 5 < alpha < 45", d.pressure_angle_deg),
         ));
     }
-    if !(d.face_width_m.is_finite() && d.face_width_m > 0.0 && d.face_width_m < 10.0) {
+    if !(super::limits::FACE_WIDTH_M.contains(d.face_width_m) && d.face_width_m < 10.0) {
         return Err(gerr(
             f("face_width_m"),
-            format!("{} m: must be > 0 (metres)", d.face_width_m),
+            format!("{} m: must be in [1e-5, 10) m (metres)", d.face_width_m),
         ));
     }
     if d.helix_angle_deg.is_nan() || d.helix_angle_deg.abs() >= 45.0 {

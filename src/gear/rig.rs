@@ -10,6 +10,7 @@
 
 use super::effects::{Effect, ReliefShape, WheelSel};
 use super::geometry::{GearData, GeometryError, PairGeometry, Wheel};
+use super::limits;
 use crate::formats::FormatError;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -377,11 +378,25 @@ impl Rig {
             ));
         }
         for (name, m) in &file.materials {
-            if !(m.youngs_modulus_pa.is_finite() && m.youngs_modulus_pa > 1e6) {
+            if !(m.youngs_modulus_pa.is_finite()
+                && m.youngs_modulus_pa > 1e6
+                && m.youngs_modulus_pa <= 1e13)
+            {
                 return Err(fail(
                     &format!("materials.{name}.youngs_modulus_pa"),
-                    format!("{} Pa: must be > 1e6 (pascals)", m.youngs_modulus_pa),
+                    format!(
+                        "{} Pa: must be in (1e6, 1e13] (pascals)",
+                        m.youngs_modulus_pa
+                    ),
                 ));
+            }
+            if let Some(rho) = m.density_kg_per_m3 {
+                if !(rho.is_finite() && rho > 1.0 && rho <= 1e5) {
+                    return Err(fail(
+                        &format!("materials.{name}.density_kg_per_m3"),
+                        format!("{rho} kg/m^3: must be in (1, 1e5]"),
+                    ));
+                }
             }
             if !(m.poisson_ratio > -1.0 && m.poisson_ratio < 0.5) {
                 return Err(fail(
@@ -423,18 +438,28 @@ impl Rig {
                 ),
             ));
         }
-        if !(file.operating.speed_hz.is_finite() && file.operating.speed_hz >= 0.0) {
-            return Err(fail("operating.speed_hz", "must be >= 0".into()));
-        }
+        limits::DRIVING_TORQUE_NM
+            .check(file.operating.torque_nm)
+            .map_err(|m| fail("operating.torque_nm", m))?;
+        limits::RECORD_SPEED_HZ
+            .check(file.operating.speed_hz)
+            .map_err(|m| fail("operating.speed_hz", format!("{m} (0 = static)")))?;
         let c = &file.compliance;
-        if !(1..=64).contains(&c.face_slices) {
+        if !(1..=limits::MAX_FACE_SLICES).contains(&c.face_slices) {
             return Err(fail(
                 "compliance.face_slices",
-                format!("{}: expected 1..=64", c.face_slices),
+                format!(
+                    "{}: expected 1..={}",
+                    c.face_slices,
+                    limits::MAX_FACE_SLICES
+                ),
             ));
         }
-        if !(c.stiffness_scale.is_finite() && c.stiffness_scale > 0.0) {
-            return Err(fail("compliance.stiffness_scale", "must be > 0".into()));
+        if !(c.stiffness_scale.is_finite() && c.stiffness_scale > 1e-6 && c.stiffness_scale < 1e6) {
+            return Err(fail(
+                "compliance.stiffness_scale",
+                "must be in (1e-6, 1e6)".into(),
+            ));
         }
         if c.model == ComplianceModel::File && c.pinion_file.is_none() {
             return Err(fail(
@@ -455,8 +480,8 @@ impl Rig {
             ),
         ] {
             if let Some(v) = v {
-                if !(v.is_finite() && v > 0.0) {
-                    return Err(fail(k, format!("{v}: must be > 0")));
+                if !(v.is_finite() && v > 0.0 && v < 1e15) {
+                    return Err(fail(k, format!("{v}: must be in (0, 1e15)")));
                 }
             }
         }
@@ -477,12 +502,24 @@ impl Rig {
             }
         }
         let s = &file.solver;
-        if !(4..=8192).contains(&s.positions_per_mesh) {
+        if !(4..=limits::MAX_POSITIONS_PER_MESH).contains(&s.positions_per_mesh) {
             return Err(fail(
                 "solver.positions_per_mesh",
-                format!("{}: expected 4..=8192", s.positions_per_mesh),
+                format!(
+                    "{}: expected 4..={}",
+                    s.positions_per_mesh,
+                    limits::MAX_POSITIONS_PER_MESH
+                ),
             ));
         }
+        let (z1, z2) = (file.pinion.teeth, file.gear.teeth);
+        limits::check_ste_positions(limits::basic_period_samples(s.positions_per_mesh, z1, z2))
+            .map_err(|m| {
+                fail(
+                    "solver.positions_per_mesh",
+                    format!("{} with {z1}:{z2} teeth: {m}", s.positions_per_mesh),
+                )
+            })?;
         if !(s.simplex_tolerance > 0.0 && s.simplex_tolerance < 1e-2) {
             return Err(fail(
                 "solver.simplex_tolerance",

@@ -33,6 +33,7 @@
 use super::compliance::{self, FlankPoint, HertzCtx, PairCompliance};
 use super::effects::{Effect, ReliefShape, Term, WheelSel};
 use super::geometry::{PairGeometry, Wheel};
+use super::limits;
 use super::rig::{Rig, SolverMethod};
 use super::simplex::{self, SimplexOptions};
 use crate::formats::te_record::{Source, TeRecord, ARCSEC_PER_RAD};
@@ -323,16 +324,21 @@ impl SteModel {
             .positions_per_mesh
             .unwrap_or(rig.file.solver.positions_per_mesh);
         let nf = opts.face_slices.unwrap_or(rig.file.compliance.face_slices);
-        if !(4..=8192).contains(&npm) {
+        if !(4..=limits::MAX_POSITIONS_PER_MESH).contains(&npm) {
             return Err(SteError::Input(format!(
-                "positions per mesh {npm}: expected 4..=8192"
+                "positions per mesh {npm}: expected 4..={}",
+                limits::MAX_POSITIONS_PER_MESH
             )));
         }
-        if !(1..=64).contains(&nf) {
+        if !(1..=limits::MAX_FACE_SLICES).contains(&nf) {
             return Err(SteError::Input(format!(
-                "face slices {nf}: expected 1..=64"
+                "face slices {nf}: expected 1..={}",
+                limits::MAX_FACE_SLICES
             )));
         }
+        let (z1, z2) = (rig.geometry.pinion.teeth, rig.geometry.gear.teeth);
+        limits::check_ste_positions(limits::basic_period_samples(npm, z1, z2))
+            .map_err(|m| SteError::Input(format!("positions per mesh {npm}: {m}")))?;
         let g = rig.geometry.clone();
         if g.base_helix_angle_rad.abs() > 1e-12 {
             return Err(SteError::Input(
@@ -534,6 +540,18 @@ impl SteModel {
             warnings,
             coupling_warnings,
         })
+    }
+
+    /// Positions of one evaluation: positions per mesh x lcm(z1, z2) (bounded by
+    /// `limits::MAX_STE_POSITIONS` at build).
+    pub fn positions_per_basic_period(&self) -> usize {
+        self.positions_per_mesh * self.geometry.basic_period_meshes() as usize
+    }
+
+    /// Check a torque sweep of `torques` evaluations against `gear::limits` (count, and the
+    /// positions written in all).
+    pub fn check_torque_sweep(&self, torques: usize) -> Result<(), String> {
+        limits::check_torque_sweep(torques, self.positions_per_basic_period())
     }
 
     /// Pinion angle step [rad].
@@ -790,6 +808,9 @@ impl SteModel {
                 "torque {torque_nm} N m: must be > 0 (the pinion drives)"
             )));
         }
+        limits::DRIVING_TORQUE_NM
+            .check(torque_nm)
+            .map_err(|m| SteError::Input(format!("torque: {m}")))?;
         let scale_global = self.stiffness_scale * opts.stiffness_scale;
         if !(scale_global.is_finite() && scale_global > 0.0) {
             return Err(SteError::Input("stiffness scale must be > 0".into()));
@@ -929,6 +950,20 @@ impl SteModel {
             }
         }
         r.solve_seconds = t0.elapsed().as_secs_f64();
+        // Never a non-finite answer (issue 21): every table that is printed or written.
+        let bad = r
+            .te_arcsec
+            .iter()
+            .chain(&r.k_tangent_n_per_m)
+            .chain(&r.k_secant_n_per_m)
+            .chain(&r.position_load_n)
+            .any(|v| !v.is_finite());
+        if bad {
+            return Err(SteError::Input(format!(
+                "torque {torque_nm} N m: the static TE is not finite (inputs outside a gear \
+                 pair's range?)"
+            )));
+        }
         Ok(r)
     }
 

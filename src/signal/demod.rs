@@ -32,6 +32,7 @@ use super::interp::{interp_sorted, Interp};
 use super::te::{finish, AngleGrid, Method, TeTrace};
 use super::{input_err, SignalError};
 use crate::formats::encoder_edges::EncoderEdges;
+use crate::gear::limits;
 use rustfft::num_complex::Complex;
 use rustfft::FftPlanner;
 use std::f64::consts::{PI, TAU};
@@ -420,7 +421,24 @@ pub fn te_by_demodulation(
     let t_first = e.input_s[0].max(e.output_s[0]);
     let t_last = e.input_s[e.input_s.len() - 1].min(e.output_s[e.output_s.len() - 1]);
     let t0 = t_first + 3.0 / fs;
-    let n = ((t_last - 3.0 / fs - t0) * fs).floor().max(0.0) as usize;
+    let n = ((t_last - 3.0 / fs - t0) * fs).floor().max(0.0);
+    // Bounded before the pulse trains are allocated (f64 first: an absurd oversample would
+    // saturate the cast).
+    if n.is_nan() || n > limits::MAX_DEMOD_SAMPLES as f64 {
+        return Err(input_err(limits::too_large(
+            &format!(
+                "demodulation samples ({:.0} s x oversample {} x carrier {:.0} Hz)",
+                t_last - t_first,
+                opts.oversample,
+                fcp.max(fcg)
+            ),
+            if n.is_finite() { n as u128 } else { u128::MAX },
+            limits::MAX_DEMOD_SAMPLES,
+            limits::DEMOD_BYTES_PER_SAMPLE,
+            None,
+        )));
+    }
+    let n = n as usize;
     // Times at which the pinion passes the grid ends (coarse), to size the taper.
     let lp = e.lines_input as f64;
     let t_at = |phi: f64| {
@@ -515,7 +533,7 @@ pub fn te_by_demodulation(
         )));
     }
     let raw = interp_sorted(&knots, &te, &grid.angles(), rule);
-    Ok(finish(method, *grid, raw, e.pinion_teeth, e.gear_teeth))
+    finish(method, *grid, raw, e.pinion_teeth, e.gear_teeth)
 }
 
 #[cfg(test)]

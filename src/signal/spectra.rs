@@ -71,6 +71,18 @@ pub fn analysed(rec: &TeRecord) -> Result<Analysed, SignalError> {
     if n < 8 || rec.pinion_angle_rad.len() != n {
         return Err(input_err("record has fewer than 8 samples"));
     }
+    // The reader's bound, also for records built in memory: with |TE| <= 1 rad every mean,
+    // RMS and spectral line below is finite.
+    if let Some(j) = rec
+        .te_arcsec
+        .iter()
+        .position(|v| !v.is_finite() || v.abs() > crate::gear::limits::MAX_TE_ARCSEC)
+    {
+        return Err(input_err(format!(
+            "TE sample {j} is {:e} arcsec: not a transmission error (|TE| <= 1 rad)",
+            rec.te_arcsec[j]
+        )));
+    }
     let spr_f = rec.samples_per_rev();
     let spr = spr_f.round();
     if !spr.is_finite() || spr < 8.0 || (spr_f - spr).abs() > 1e-6 * spr {

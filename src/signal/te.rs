@@ -12,6 +12,7 @@ use super::interp::{eval_uniform, interp_sorted, Interp};
 use super::{basic_period_revs, detrend_synchronous, input_err, SignalError, ARCSEC};
 use crate::formats::encoder_edges::EncoderEdges;
 use crate::formats::te_record::{Source, TeRecord};
+use crate::gear::limits;
 use std::f64::consts::TAU;
 
 /// How a TE trace was obtained.
@@ -162,8 +163,12 @@ pub fn plan_grid(
     let Some(first) = files.first() else {
         return Err(input_err("no edge file given"));
     };
-    if opts.samples_per_rev < 64 {
-        return Err(input_err("samples_per_rev must be at least 64"));
+    if !(64..=limits::MAX_SAMPLES_PER_REV).contains(&opts.samples_per_rev) {
+        return Err(input_err(format!(
+            "samples_per_rev (--samples-per-rev) {}: expected 64..={}",
+            opts.samples_per_rev,
+            limits::MAX_SAMPLES_PER_REV
+        )));
     }
     let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
     for e in files {
@@ -204,6 +209,14 @@ pub fn plan_grid(
             opts.margin_revs
         )));
     };
+    limits::check_record_samples(
+        &format!(
+            "TE grid samples (samples_per_rev {s} x {} pinion revolutions covered by the edges)",
+            len / s
+        ),
+        len as u128,
+    )
+    .map_err(input_err)?;
     Ok((
         AngleGrid {
             samples_per_rev: s,
@@ -247,16 +260,24 @@ pub(crate) fn finish(
     raw_rad: Vec<f64>,
     pinion_teeth: u32,
     gear_teeth: u32,
-) -> TeTrace {
+) -> Result<TeTrace, SignalError> {
     let mut te: Vec<f64> = raw_rad.into_iter().map(|v| v * ARCSEC).collect();
     let (mean, slope) = detrend_synchronous(&mut te, grid.revs(), pinion_teeth, gear_teeth);
-    TeTrace {
+    // Never a non-finite trace (issue 21): everything downstream (RMS, spectra) sums it.
+    if let Some(j) = te.iter().position(|v| !v.is_finite()) {
+        return Err(input_err(format!(
+            "TE by {} is not finite at pinion angle {:.6} rad (edge times inconsistent?)",
+            method.as_str(),
+            grid.angle(j)
+        )));
+    }
+    Ok(TeTrace {
         method,
         grid,
         te_arcsec: te,
         raw_mean_arcsec: mean,
         trend_arcsec_per_rev: slope * grid.samples_per_rev as f64,
-    }
+    })
 }
 
 /// TE by pulse timing on `grid` (plan it with [`plan_grid`]).
@@ -274,11 +295,11 @@ pub fn te_by_timing(
             grid.angle(grid.len.saturating_sub(1))
         )));
     }
-    Ok(finish(
+    finish(
         Method::Timing,
         *grid,
         raw_timing(e, grid, rule),
         e.pinion_teeth,
         e.gear_teeth,
-    ))
+    )
 }

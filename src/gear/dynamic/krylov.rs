@@ -39,7 +39,10 @@ pub fn gmres(
         apply(x, &mut ax);
         let r: Vec<f64> = b.iter().zip(&ax).map(|(bi, ai)| bi - ai).collect();
         let beta = norm(&r);
-        if beta / bnorm <= rel_tol || total >= max_iter {
+        // A non-finite residual cannot improve: report it unconverged (never index past the
+        // basis, never loop).
+        if !(beta.is_finite() && bnorm.is_finite()) || beta / bnorm <= rel_tol || total >= max_iter
+        {
             return GmresInfo {
                 iterations: total,
                 rel_residual: beta / bnorm,
@@ -86,7 +89,9 @@ pub fn gmres(
             if hn > 1e-300 {
                 v.push(w.iter().map(|wi| wi / hn).collect());
             }
-            if g[k + 1].abs() / bnorm <= rel_tol || hn <= 1e-300 || total >= max_iter {
+            // Also stop on NaN, when no basis vector was pushed.
+            if g[k + 1].abs() / bnorm <= rel_tol || hn.is_nan() || hn <= 1e-300 || total >= max_iter
+            {
                 break;
             }
         }
@@ -129,5 +134,21 @@ mod tests {
             .map(|(a, b)| (a - b).abs())
             .fold(0.0, f64::max);
         assert!(err < 1e-10, "{err}");
+    }
+
+    /// A NaN operator (the fuzzed 1e308 Hz speed) ends unconverged instead of indexing past
+    /// the Krylov basis.
+    #[test]
+    fn non_finite_operator_returns_unconverged() {
+        let mut apply = |v: &[f64], out: &mut [f64]| {
+            for (o, x) in out.iter_mut().zip(v) {
+                *o = f64::NAN * x;
+            }
+        };
+        let b = vec![1.0; 8];
+        let mut x = vec![0.0; 8];
+        let info = gmres(&mut apply, &b, &mut x, 1e-12, 4, 100);
+        assert!(!info.converged, "{info:?}");
+        assert!(info.iterations <= 100);
     }
 }

@@ -6,6 +6,7 @@
 //! `decks/dte/*.toml` for the thesis sets.
 
 use crate::formats::FormatError;
+use crate::gear::limits;
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 
@@ -292,89 +293,156 @@ impl DynParams {
                 format!("expected \"{FORMAT}\", found \"{}\"", f.format),
             ));
         }
-        let positive = |section: &str, key: &str, v: f64| {
-            if v.is_finite() && v > 0.0 {
-                Ok(v)
-            } else {
-                Err(err(
-                    section,
-                    key,
-                    format!("must be a positive number, found {v}"),
-                ))
-            }
+        // Every real is checked against its physical range (gear::limits) so that no absurd
+        // value (a 1e-200 m radius) can turn into a non-finite number downstream.
+        let ranged = |section: &str, key: &str, v: f64, r: limits::Range| {
+            r.check(v).map_err(|m| err(section, key, m))
         };
-        let nonneg = |section: &str, key: &str, v: f64| {
-            if v.is_finite() && v >= 0.0 {
-                Ok(v)
-            } else {
-                Err(err(section, key, format!("must be >= 0, found {v}")))
+        for (k, z) in [
+            ("pinion_teeth", f.gears.pinion_teeth),
+            ("gear_teeth", f.gears.gear_teeth),
+        ] {
+            if !(3..=limits::MAX_TEETH).contains(&z) {
+                return Err(err(
+                    "gears",
+                    k,
+                    format!("{z}: expected 3..={} teeth", limits::MAX_TEETH),
+                ));
             }
-        };
-        if f.gears.pinion_teeth < 3 {
-            return Err(err("gears", "pinion_teeth", "must be at least 3".into()));
-        }
-        if f.gears.gear_teeth < 3 {
-            return Err(err("gears", "gear_teeth", "must be at least 3".into()));
         }
         let g = &f.gears;
-        positive("gears", "pinion_base_radius_m", g.pinion_base_radius_m)?;
-        positive("gears", "gear_base_radius_m", g.gear_base_radius_m)?;
+        ranged(
+            "gears",
+            "pinion_base_radius_m",
+            g.pinion_base_radius_m,
+            limits::RADIUS_M,
+        )?;
+        ranged(
+            "gears",
+            "gear_base_radius_m",
+            g.gear_base_radius_m,
+            limits::RADIUS_M,
+        )?;
         let m = &f.mass;
-        for (k, v) in [
-            ("bearing_mass_kg", m.bearing_mass_kg),
-            ("pinion_mass_kg", m.pinion_mass_kg),
-            ("gear_mass_kg", m.gear_mass_kg),
-            ("pinion_inertia_kg_m2", m.pinion_inertia_kg_m2),
-            ("gear_inertia_kg_m2", m.gear_inertia_kg_m2),
+        for (k, v, r) in [
+            ("bearing_mass_kg", m.bearing_mass_kg, limits::MASS_KG),
+            ("pinion_mass_kg", m.pinion_mass_kg, limits::MASS_KG),
+            ("gear_mass_kg", m.gear_mass_kg, limits::MASS_KG),
+            (
+                "pinion_inertia_kg_m2",
+                m.pinion_inertia_kg_m2,
+                limits::INERTIA_KG_M2,
+            ),
+            (
+                "gear_inertia_kg_m2",
+                m.gear_inertia_kg_m2,
+                limits::INERTIA_KG_M2,
+            ),
             (
                 "input_flywheel_inertia_kg_m2",
                 m.input_flywheel_inertia_kg_m2,
+                limits::INERTIA_KG_M2,
             ),
-            ("motor_inertia_kg_m2", m.motor_inertia_kg_m2),
+            (
+                "motor_inertia_kg_m2",
+                m.motor_inertia_kg_m2,
+                limits::INERTIA_KG_M2,
+            ),
             (
                 "output_flywheel_inertia_kg_m2",
                 m.output_flywheel_inertia_kg_m2,
+                limits::INERTIA_KG_M2,
             ),
-            ("load_inertia_kg_m2", m.load_inertia_kg_m2),
+            (
+                "load_inertia_kg_m2",
+                m.load_inertia_kg_m2,
+                limits::INERTIA_KG_M2,
+            ),
         ] {
-            positive("mass", k, v)?;
+            ranged("mass", k, v, r)?;
         }
         let s = &f.stiffness;
-        for (k, v) in [
-            ("mesh_stiffness_n_per_m", s.mesh_stiffness_n_per_m),
-            ("bearing_support_n_per_m", s.bearing_support_n_per_m),
-            ("shaft_bending_n_per_m", s.shaft_bending_n_per_m),
-            ("input_coupling_n_m_per_rad", s.input_coupling_n_m_per_rad),
-            ("motor_coupling_n_m_per_rad", s.motor_coupling_n_m_per_rad),
-            ("output_coupling_n_m_per_rad", s.output_coupling_n_m_per_rad),
-            ("load_coupling_n_m_per_rad", s.load_coupling_n_m_per_rad),
+        let (lin, tor) = (limits::STIFFNESS_N_PER_M, limits::TORSIONAL_N_M_PER_RAD);
+        for (k, v, r) in [
+            ("mesh_stiffness_n_per_m", s.mesh_stiffness_n_per_m, lin),
+            ("bearing_support_n_per_m", s.bearing_support_n_per_m, lin),
+            ("shaft_bending_n_per_m", s.shaft_bending_n_per_m, lin),
+            (
+                "input_coupling_n_m_per_rad",
+                s.input_coupling_n_m_per_rad,
+                tor,
+            ),
+            (
+                "motor_coupling_n_m_per_rad",
+                s.motor_coupling_n_m_per_rad,
+                tor,
+            ),
+            (
+                "output_coupling_n_m_per_rad",
+                s.output_coupling_n_m_per_rad,
+                tor,
+            ),
+            (
+                "load_coupling_n_m_per_rad",
+                s.load_coupling_n_m_per_rad,
+                tor,
+            ),
         ] {
-            positive("stiffness", k, v)?;
+            ranged("stiffness", k, v, r)?;
         }
         let d = &f.damping;
-        nonneg("damping", "mesh_ratio", d.mesh_ratio)?;
-        nonneg("damping", "support_ratio", d.support_ratio)?;
-        nonneg("damping", "coupling_ratio", d.coupling_ratio)?;
+        ranged("damping", "mesh_ratio", d.mesh_ratio, limits::DAMPING_RATIO)?;
+        ranged(
+            "damping",
+            "support_ratio",
+            d.support_ratio,
+            limits::DAMPING_RATIO,
+        )?;
+        ranged(
+            "damping",
+            "coupling_ratio",
+            d.coupling_ratio,
+            limits::DAMPING_RATIO,
+        )?;
         let c = &f.collars;
-        nonneg("collars", "pinion_mass_kg", c.pinion_mass_kg)?;
-        nonneg("collars", "pinion_inertia_kg_m2", c.pinion_inertia_kg_m2)?;
-        nonneg("collars", "gear_mass_kg", c.gear_mass_kg)?;
-        nonneg("collars", "gear_inertia_kg_m2", c.gear_inertia_kg_m2)?;
+        ranged(
+            "collars",
+            "pinion_mass_kg",
+            c.pinion_mass_kg,
+            limits::EXTRA_MASS_KG,
+        )?;
+        ranged(
+            "collars",
+            "pinion_inertia_kg_m2",
+            c.pinion_inertia_kg_m2,
+            limits::EXTRA_INERTIA_KG_M2,
+        )?;
+        ranged(
+            "collars",
+            "gear_mass_kg",
+            c.gear_mass_kg,
+            limits::EXTRA_MASS_KG,
+        )?;
+        ranged(
+            "collars",
+            "gear_inertia_kg_m2",
+            c.gear_inertia_kg_m2,
+            limits::EXTRA_INERTIA_KG_M2,
+        )?;
         if let Some(sc) = &f.drive.speed_controller {
-            positive(
+            ranged(
                 "drive.speed_controller",
                 "damping_n_m_s_per_rad",
                 sc.damping_n_m_s_per_rad,
+                limits::DASHPOT_N_M_S_PER_RAD,
             )?;
         }
-        let t = f.operating.pinion_torque_nm;
-        if !t.is_finite() || t < 0.0 {
-            return Err(err(
-                "operating",
-                "pinion_torque_nm",
-                format!("must be >= 0, found {t}"),
-            ));
-        }
+        let t = ranged(
+            "operating",
+            "pinion_torque_nm",
+            f.operating.pinion_torque_nm,
+            limits::TORQUE_NM,
+        )?;
         let e = &f.excitation;
         let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
         let need_path = |what: &str| -> Result<PathBuf, FormatError> {
@@ -406,18 +474,28 @@ impl DynParams {
                         format!("must lie in (0, 1], found {rho}"),
                     ));
                 }
-                let em = e.mesh_error_m.unwrap_or(0.0);
-                if !em.is_finite() {
-                    return Err(err("excitation", "mesh_error_m", "must be finite".into()));
-                }
+                let em = ranged(
+                    "excitation",
+                    "mesh_error_m",
+                    e.mesh_error_m.unwrap_or(0.0),
+                    limits::ERROR_M,
+                )?;
                 let spm = e.samples_per_mesh.unwrap_or(64);
-                if spm < 8 {
+                if !(8..=limits::MAX_SAMPLES_PER_MESH).contains(&spm) {
                     return Err(err(
                         "excitation",
                         "samples_per_mesh",
-                        format!("must be at least 8, found {spm}"),
+                        format!("expected 8..={}, found {spm}", limits::MAX_SAMPLES_PER_MESH),
                     ));
                 }
+                let n = limits::basic_period_samples(spm, g.pinion_teeth, g.gear_teeth);
+                limits::check_dte_samples(n).map_err(|m| {
+                    err(
+                        "excitation",
+                        "samples_per_mesh",
+                        format!("{spm} with {}:{} teeth: {m}", g.pinion_teeth, g.gear_teeth),
+                    )
+                })?;
                 ExcitationSpec::Rectangular {
                     contact_ratio: cr,
                     single_to_double_stiffness: rho,
@@ -569,7 +647,7 @@ source = "rectangular"
         let e = DynParams::parse(Path::new("s.toml"), &bad).unwrap_err();
         let s = e.to_string();
         assert!(
-            s.starts_with("s.toml:14:1: mass.gear_mass_kg: must be a positive"),
+            s.starts_with("s.toml:14:1: mass.gear_mass_kg: -1 kg is outside the accepted range"),
             "{s}"
         );
         let unknown = SAMPLE.replace("[damping]\n", "[damping]\nmesh_ratoi = 0.1\n");

@@ -13,6 +13,7 @@ use super::periodic::{self, PeriodicError, PeriodicProblem, Transfers};
 use super::transient::{self, Drive, Duration, Integrator, PhaseNoise};
 use crate::dsp::{self, Line};
 use crate::formats::te_record::{Source, TeRecord, ARCSEC_PER_RAD};
+use crate::gear::limits;
 use std::f64::consts::TAU;
 
 /// Steady-state method.
@@ -279,21 +280,55 @@ impl Simulator {
         Model::with_mean_stiffness(&self.params, fx, km)
     }
 
+    /// Samples per basic period of each run, checked against `limits::MAX_DTE_SAMPLES` (the
+    /// `samples_per_mesh` setting, `--samples-per-mesh`, or the excitation's own grid).
+    pub fn samples_per_run(&self) -> Result<usize, String> {
+        let e = &self.excitation;
+        match self.settings.samples_per_mesh {
+            Some(spm) => {
+                if !(8..=limits::MAX_SAMPLES_PER_MESH).contains(&spm) {
+                    return Err(format!(
+                        "samples per mesh (--samples-per-mesh) {spm}: expected 8..={}",
+                        limits::MAX_SAMPLES_PER_MESH
+                    ));
+                }
+                let n = limits::basic_period_samples(spm, e.pinion_teeth, e.gear_teeth);
+                limits::check_dte_samples(n)
+                    .map_err(|m| format!("samples per mesh (--samples-per-mesh) {spm}: {m}"))
+            }
+            None => limits::check_dte_samples(e.len() as u128),
+        }
+    }
+
     /// One steady-state run.
     pub fn run(&self, c: &Conditions) -> Result<RunResult, SimError> {
+        let r = self.run_unchecked(c)?;
+        // A result is only returned when every sample is a number (issue 21).
+        let bad = r
+            .te_m
+            .iter()
+            .chain(&r.force_n)
+            .chain(&r.static_te_m)
+            .any(|v| !v.is_finite());
+        if bad {
+            return Err(SimError::Input(format!(
+                "speed {} Hz, torque {} N m: the dynamic TE is not finite (parameters far outside \
+                 a gear pair's range?)",
+                c.speed_hz, c.pinion_torque_nm
+            )));
+        }
+        Ok(r)
+    }
+
+    fn run_unchecked(&self, c: &Conditions) -> Result<RunResult, SimError> {
         let p = &self.params;
-        if !(c.speed_hz.is_finite() && c.speed_hz > 0.0) {
-            return Err(SimError::Input(format!(
-                "speed must be > 0 Hz, found {}",
-                c.speed_hz
-            )));
-        }
-        if !(c.pinion_torque_nm.is_finite() && c.pinion_torque_nm > 0.0) {
-            return Err(SimError::Input(format!(
-                "torque must be > 0 N m, found {}",
-                c.pinion_torque_nm
-            )));
-        }
+        limits::RUN_SPEED_HZ
+            .check(c.speed_hz)
+            .map_err(|m| SimError::Input(format!("speed: {m}")))?;
+        limits::DRIVING_TORQUE_NM
+            .check(c.pinion_torque_nm)
+            .map_err(|m| SimError::Input(format!("torque: {m}")))?;
+        self.samples_per_run().map_err(SimError::Input)?;
         let fx = &c.effects;
         let w0 = p.mesh_load_n(c.pinion_torque_nm);
         let mut exc = self
@@ -301,6 +336,7 @@ impl Simulator {
             .with_stiffness_scale(fx.mesh_stiffness_scale);
         exc = exc.at_load(w0);
         if let Some(spm) = self.settings.samples_per_mesh {
+            // Bounded by samples_per_run above.
             let n = spm * exc.pinion_teeth as usize * exc.revs as usize;
             exc = exc.resampled(n);
         }
@@ -356,7 +392,7 @@ impl Simulator {
                             tol: 1e-4,
                             max_periods: 400,
                         };
-                        let mut r = s.run(c)?;
+                        let mut r = s.run_unchecked(c)?;
                         r.info.method = format!("periodic -> {} (fallback)", r.info.method);
                         return Ok(r);
                     }

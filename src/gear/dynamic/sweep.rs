@@ -3,6 +3,7 @@
 
 use super::effects::DynEffects;
 use super::simulate::{Conditions, RunResult, SimError, Simulator};
+use crate::gear::limits;
 use rayon::prelude::*;
 
 /// One row of a sweep summary.
@@ -60,18 +61,37 @@ pub fn parse_speeds(s: &str) -> Result<Vec<f64>, String> {
         if st <= 0.0 || b < a {
             return Err(bad("need step > 0 and stop >= start"));
         }
-        let n = ((b - a) / st + 0.5).floor() as usize;
-        if n > 100_000 {
-            return Err(bad("more than 100000 speeds"));
+        // Counted in f64 first: (b - a) / st may be far beyond usize.
+        let n = ((b - a) / st + 0.5).floor();
+        if n.is_nan() || n >= limits::MAX_SPEEDS as f64 {
+            return Err(bad(&format!(
+                "{} speeds exceed the limit {} (docs/DTE.md, Limits)",
+                n + 1.0,
+                limits::MAX_SPEEDS
+            )));
         }
-        (0..=n).map(|i| a + i as f64 * st).collect()
+        (0..=n as usize).map(|i| a + i as f64 * st).collect()
     } else {
         s.split(',').map(num).collect::<Result<_, _>>()?
     };
-    if v.iter().any(|x| *x <= 0.0) {
-        return Err(bad("speeds must be > 0"));
+    if v.len() > limits::MAX_SPEEDS {
+        return Err(bad(&format!(
+            "{} speeds exceed the limit {} (docs/DTE.md, Limits)",
+            v.len(),
+            limits::MAX_SPEEDS
+        )));
+    }
+    for x in &v {
+        limits::RUN_SPEED_HZ.check(*x).map_err(|m| bad(&m))?;
     }
     Ok(v)
+}
+
+/// Check a whole sweep before it starts: the speed count and speeds x samples per run (every
+/// run is kept in memory and written) against `gear::limits`.
+pub fn check_sweep(sim: &Simulator, speeds: &[f64]) -> Result<(), String> {
+    let n = sim.samples_per_run()?;
+    limits::check_speed_sweep(speeds.len(), n).map_err(|m| format!("--speeds: {m}"))
 }
 
 /// Run every speed (in parallel); `on_done` is called after each point (progress bars).

@@ -686,3 +686,133 @@ fn outputs_json_csv_f06_vtk() {
     assert!(types.lines().take(320).all(|l| l == "12"));
     assert_eq!(vtk.matches("VECTORS mode_").count(), 6);
 }
+
+// ---------------------------------------------------------------------------------------
+// Free-free beams with lumped mass (issue 21: refused with E3104 "K has 1 negative
+// eigenvalue", no location).
+
+/// Issue 21's reproducer: a free-free straight CBAR line with the default lumped mass. Its
+/// rotation about its own axis has neither stiffness nor mass (lumped CBAR mass carries no
+/// torsional inertia), so K - sigma M is singular at every sigma. It solves: the mechanism is
+/// held at zero with W3105 naming the grids, the five massive rigid-body modes and the
+/// Euler-Bernoulli bending modes (Blevins table 8-1) follow.
+#[test]
+fn free_free_lumped_cbar_line_solves_with_mechanism_warning() {
+    let deck = cbar_beam(40, false, 11).replace("PARAM,COUPMASS,1\n", "");
+    let o = run(&temp_deck("freefree40_lumped", &deck));
+    assert_sound(&o);
+    let w: Vec<_> = o.diagnostics.iter().filter(|d| d.code == "W3105").collect();
+    assert_eq!(w.len(), 1, "{}", o.diagnostics.render(&o.sources));
+    // The held equation is a rotation about the line (x): component 4 of one of its grids.
+    assert!(w[0].message.contains(" component 4"), "{}", w[0].message);
+    assert!(w[0].span.is_some());
+    let sc = &o.results.subcases[0];
+    assert_eq!(sc.extra["rigid_body_modes"].as_u64(), Some(5));
+    let f = freqs(&o);
+    let exact = beam_bending(&FREE_FREE_BL, 6);
+    for (i, (a, b)) in f[5..].iter().zip(&exact).enumerate() {
+        // Lumped mass underestimates: measured 0.59 % at mode 6 (517.21 vs 520.26 Hz).
+        assert!(rel(*a, *b) < 1e-2, "elastic mode {}: {a} vs {b}", i + 1);
+    }
+}
+
+/// A free-free plane L-frame of lumped CBARs: no massless direction, so six rigid-body modes
+/// near 0 and no warning.
+#[test]
+fn free_free_lumped_cbar_frame_has_six_rigid_body_modes() {
+    let mut s = String::from(
+        "SOL 103\nCEND\nMETHOD = 10\nBEGIN BULK\nMAT1,1,2.1E+11,,0.3,7850.\n\
+         PBAR,1,1,0.0002,2.E-9,8.E-9,5.E-9\n",
+    );
+    let n = 10;
+    for i in 0..=n {
+        s.push_str(&format!(
+            "GRID,{},,{:.6},0.,0.\n",
+            i + 1,
+            i as f64 / n as f64
+        ));
+    }
+    for i in 1..=n {
+        s.push_str(&format!(
+            "GRID,{},,1.,{:.6},0.\n",
+            n + 1 + i,
+            i as f64 / n as f64
+        ));
+    }
+    for i in 0..2 * n {
+        s.push_str(&format!("CBAR,{},1,{},{},0.,0.,1.\n", i + 1, i + 1, i + 2));
+    }
+    s.push_str("EIGRL,10,,,10\nENDDATA\n");
+    let o = run(&temp_deck("lframe_lumped", &s));
+    assert_sound(&o);
+    assert!(!o.diagnostics.iter().any(|d| d.code == "W3105"));
+    let sc = &o.results.subcases[0];
+    assert_eq!(sc.extra["rigid_body_modes"].as_u64(), Some(6));
+    for m in sc.modes.iter().take(6) {
+        assert!(
+            m.eigenvalue.abs() < 1e-6 * sc.modes[6].eigenvalue,
+            "{:e}",
+            m.eigenvalue
+        );
+    }
+}
+
+/// A free-free CQUAD4 plate stiffened by a CBEAM along one edge (lumped mass): six rigid-body
+/// modes, and the first elastic one well above them.
+#[test]
+fn free_free_plate_with_cbeam_stiffener_has_six_rigid_body_modes() {
+    let mut s = String::from(
+        "SOL 103\nCEND\nMETHOD = 10\nBEGIN BULK\nMAT1,1,2.1E+11,,0.3,7850.\n\
+         PSHELL,1,1,0.002,1\nPBEAM,2,1,0.0002,2.E-9,8.E-9,,5.E-9\n",
+    );
+    let n = 6;
+    let id = |i: usize, j: usize| i * (n + 1) + j + 1;
+    for i in 0..=n {
+        for j in 0..=n {
+            s.push_str(&format!(
+                "GRID,{},,{:.6},{:.6},0.\n",
+                id(i, j),
+                j as f64 / n as f64,
+                i as f64 / n as f64
+            ));
+        }
+    }
+    let mut e = 0;
+    for i in 0..n {
+        for j in 0..n {
+            e += 1;
+            s.push_str(&format!(
+                "CQUAD4,{e},1,{},{},{},{}\n",
+                id(i, j),
+                id(i, j + 1),
+                id(i + 1, j + 1),
+                id(i + 1, j)
+            ));
+        }
+    }
+    for j in 0..n {
+        e += 1;
+        s.push_str(&format!(
+            "CBEAM,{e},2,{},{},0.,0.,1.\n",
+            id(0, j),
+            id(0, j + 1)
+        ));
+    }
+    s.push_str("EIGRL,10,,,10\nENDDATA\n");
+    let o = run(&temp_deck("plate_cbeam_lumped", &s));
+    assert_sound(&o);
+    let sc = &o.results.subcases[0];
+    assert_eq!(
+        sc.extra["rigid_body_modes"].as_u64(),
+        Some(6),
+        "{:?}",
+        freqs(&o)
+    );
+    for m in sc.modes.iter().take(6) {
+        assert!(
+            m.eigenvalue.abs() < 1e-6 * sc.modes[6].eigenvalue,
+            "{:e}",
+            m.eigenvalue
+        );
+    }
+}

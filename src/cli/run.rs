@@ -690,7 +690,10 @@ pub fn modal_results(
     }
     out.residual = m.residuals.iter().copied().reduce(f64::max);
     let ex = &mut out.extra;
-    ex.insert("sturm_lower_bound".into(), serde_json::json!(m.sturm.lower));
+    // Absent (not null) without a lower bound: null is what a non-finite number becomes.
+    if let Some(lower) = m.sturm.lower {
+        ex.insert("sturm_lower_bound".into(), serde_json::json!(lower));
+    }
     ex.insert(
         "rigid_body_modes".into(),
         serde_json::json!(m.rigid_body_count()),

@@ -305,7 +305,10 @@ pub enum EigenError {
     Factor { sigma: f64, error: FactorError },
     /// `equation`: the free-set equation of the first negative pivot.
     #[error("K has {count} negative eigenvalue(s) below the lowest shift (unstable structure)")]
-    Negative { count: usize, equation: Option<usize> },
+    Negative {
+        count: usize,
+        equation: Option<usize>,
+    },
     #[error("Sturm check failed after {shifts} shifts: {count} eigenvalues in the window, {found} found")]
     Incomplete {
         shifts: usize,
@@ -852,6 +855,10 @@ fn factor_near(
     Err(last.unwrap_or(EigenError::NoMass))
 }
 
+/// [`massless_mechanisms`]' result: K's values with the mechanisms held (None: none found),
+/// the equations held, and the factor at the shift.
+type Held = (Option<Vec<f64>>, Vec<usize>, LdltFactor);
+
 /// Relative size |D_j| / |A_jj| below which a pivot on a massless equation is round-off.
 const MECHANISM_PIVOT: f64 = 1e-11;
 
@@ -870,7 +877,7 @@ fn massless_mechanisms(
     sigma: f64,
     first: LdltFactor,
     stats: &mut EigenStats,
-) -> Result<(Option<Vec<f64>>, Vec<usize>, LdltFactor), EigenError> {
+) -> Result<Held, EigenError> {
     let md = m.diagonal();
     if md.iter().all(|v| *v > 0.0) {
         return Ok((None, Vec::new(), first));

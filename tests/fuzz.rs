@@ -62,6 +62,43 @@ fn fuzz_deck_reader_and_model_build() {
     report("deck", &r);
 }
 
+/// Mutated small decks solved end to end (`run_deck`: statics, modes, gaps): no panic, and a
+/// run that succeeds has only finite numbers in its results.
+#[test]
+fn fuzz_deck_solve() {
+    let s: Vec<Seed> = seeds(
+        &[
+            "decks/examples",
+            "decks/verification",
+            "tests/data/peer_decks",
+        ],
+        &[".bdf"],
+        8_000,
+        usize::MAX,
+    );
+    let dir = std::env::temp_dir().join(format!("gearfe-fuzz-solve-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    let non_finite = std::sync::atomic::AtomicUsize::new(0);
+    let r = mutate::run("deck-solve", &s, 8.0, |p, t| {
+        let path = dir.join(p.file_name().unwrap_or_default());
+        if std::fs::write(&path, t).is_ok() {
+            if let Ok(out) = run_deck(&path) {
+                if non_finite_in(&out) {
+                    non_finite.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                    let keep = Path::new(env!("CARGO_MANIFEST_DIR")).join("target/fuzz-failures");
+                    let _ = std::fs::create_dir_all(&keep);
+                    let _ = std::fs::write(keep.join("deck-solve-non-finite.bdf"), t);
+                }
+            }
+        }
+    });
+    let _ = std::fs::remove_dir_all(&dir);
+    report("deck-solve", &r);
+    let n = non_finite.into_inner();
+    println!("fuzz deck-solve: {n} successes with non-finite results");
+    assert_eq!(n, 0, "non-finite success; input in target/fuzz-failures/");
+}
+
 #[test]
 fn fuzz_rig_toml() {
     let s = seeds(&["decks/rigs"], &[".toml"], 1 << 20, usize::MAX);
@@ -107,8 +144,11 @@ fn fuzz_encoder_edges_reader() {
 // ---------------------------------------------------------------------------------------
 // Numeric-extremes sweep.
 
-/// The extremes of issue 21: beyond 1e150 squares overflow; 5.-324 is the smallest subnormal.
-const SWEEP_VALUES: [&str; 6] = ["1.+300", "-1.+300", "1.-300", "5.-324", "1.+154", "-1.+154"];
+/// The extremes of issue 21 ("+-1.+300, 1.-300, 5.-324 or 1.+-154"): beyond 1e154 squares
+/// overflow, below 1e-154 they underflow; 5.-324 is the smallest subnormal.
+const SWEEP_VALUES: [&str; 7] = [
+    "1.+300", "-1.+300", "1.-300", "5.-324", "1.+154", "-1.+154", "1.-154",
+];
 
 /// A real field of a deck: line index and byte range of its slot (the whole 8- or 16-column
 /// slot of a fixed-format field, the text between commas of a free-field one).
@@ -225,15 +265,24 @@ fn sweep_decks() -> Vec<PathBuf> {
     v
 }
 
-/// Numbers that are not finite in the results: JSON nulls (serde_json writes NaN/inf as
-/// null) and NaN/inf tokens of the f06.
+/// Numbers that are not finite in the results: JSON numbers or nulls (serde_json writes
+/// NaN/inf as null; text such as a TITLE "null" or "1e999" is a string, not counted), and
+/// NaN/inf tokens of the f06 outside the deck's own text (title, labels, the deck path, the
+/// diagnostics quoting fields).
 fn non_finite_in(out: &gearfe::cli::run::RunOutput) -> bool {
-    let json = serde_json::to_string(&out.results).unwrap_or_default();
-    let f06 = gearfe::output::f06::render(&out.results);
-    json.contains("null")
-        || f06
-            .split(|c: char| c.is_whitespace() || c == ',' || c == '=')
-            .any(|t| t.parse::<f64>().is_ok_and(|v| !v.is_finite()))
+    if !gearfe::output::finite::non_finite_paths(&out.results, 1).is_empty() {
+        return true;
+    }
+    let mut f06 = gearfe::output::f06::render(&out.results);
+    let r = &out.results;
+    let mut texts = vec![r.title.clone(), r.deck.clone()];
+    texts.extend(r.subcases.iter().map(|s| s.label.clone()));
+    texts.extend(r.diagnostics.iter().map(|d| d.message.clone()));
+    for t in texts.iter().filter(|t| !t.trim().is_empty()) {
+        f06 = f06.replace(t.as_str(), "");
+    }
+    f06.split(|c: char| c.is_whitespace() || c == ',' || c == '=')
+        .any(|t| t.parse::<f64>().is_ok_and(|v| !v.is_finite()))
 }
 
 #[derive(Default, Debug)]
@@ -340,15 +389,50 @@ fn extremes_sample_of_bundled_decks_never_succeed_with_non_finite_results() {
     sweep_report("sample", &c);
 }
 
-/// The whole sweep: every real field of every bundled deck (examples, verification, contact).
-/// `cargo test --release --test fuzz extremes_full -- --ignored --nocapture`
+/// The whole sweep: every real field of every small bundled deck (examples, verification,
+/// contact, the peer decks; under 8 kB) and, in the larger ones (meshes: the same cards
+/// thousands of times), the first 8 occurrences of each (card, field number). Decks in
+/// parallel. `cargo test --test fuzz extremes_full -- --ignored --nocapture`
 #[test]
 #[ignore]
 fn extremes_full_sweep_of_bundled_decks() {
+    use rayon::prelude::*;
+    let mut decks = sweep_decks();
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    if let Ok(rd) = std::fs::read_dir(root.join("tests/data/peer_decks")) {
+        decks.extend(
+            rd.filter_map(|e| e.ok().map(|e| e.path()))
+                .filter(|p| p.extension().is_some_and(|x| x == "bdf")),
+        );
+    }
+    let counts: Vec<(PathBuf, SweepCount)> = decks
+        .par_iter()
+        .map(|deck| {
+            let small = std::fs::metadata(deck).is_ok_and(|m| m.len() < 8_000);
+            let mut c = SweepCount::default();
+            sweep_deck(
+                deck,
+                |fs| {
+                    if small {
+                        return fs.to_vec();
+                    }
+                    let mut seen: BTreeMap<(String, usize), usize> = BTreeMap::new();
+                    fs.iter()
+                        .filter(|f| {
+                            let n = seen.entry((f.card.clone(), f.number)).or_default();
+                            *n += 1;
+                            *n <= 8
+                        })
+                        .cloned()
+                        .collect()
+                },
+                &mut c,
+            );
+            (deck.clone(), c)
+        })
+        .collect();
     let mut total = SweepCount::default();
-    for deck in sweep_decks() {
-        let mut c = SweepCount::default();
-        sweep_deck(&deck, |fs| fs.to_vec(), &mut c);
+    for (deck, c) in counts {
         println!(
             "  {}: {} runs, {} errors, {} non-finite successes",
             deck.display(),
@@ -493,4 +577,192 @@ fn nan_max_propagates_nan_where_f64_max_swallows_it() {
     assert_eq!(nan_max(2.0, 1.0), 2.0);
     assert!(max_abs(&[1.0, f64::NAN, 3.0]).is_nan());
     assert_eq!(max_abs(&[1.0, -4.0, 3.0]), 4.0);
+}
+
+// ---------------------------------------------------------------------------------------
+// Numeric-extremes sweep, gear side: every number of the bundled rig and DTE files.
+
+/// The same extremes in TOML syntax.
+const TOML_EXTREMES: [&str; 7] = [
+    "1e300", "-1e300", "1e-300", "5e-324", "1e154", "-1e154", "1e-154",
+];
+
+/// (line index, start, end) of every number on a `key = number` line of `text`.
+fn toml_numbers(text: &str) -> Vec<(usize, usize, usize)> {
+    let mut out = Vec::new();
+    for (li, l) in text.lines().enumerate() {
+        let code = l.split('#').next().unwrap_or("");
+        let Some(eq) = code.find('=') else { continue };
+        let v = code[eq + 1..].trim();
+        if v.parse::<f64>().is_ok() {
+            let start = eq + 1 + code[eq + 1..].find(v).unwrap_or(0);
+            out.push((li, start, start + v.len()));
+        }
+    }
+    out
+}
+
+fn replace_span(text: &str, (line, a, b): (usize, usize, usize), v: &str) -> String {
+    let mut out = String::with_capacity(text.len() + 8);
+    for (li, l) in text.split_inclusive('\n').enumerate() {
+        if li == line {
+            out.push_str(&l[..a]);
+            out.push_str(v);
+            out.push_str(&l[b..]);
+        } else {
+            out.push_str(l);
+        }
+    }
+    out
+}
+
+fn all_finite<'a>(v: impl IntoIterator<Item = &'a f64>) -> bool {
+    v.into_iter().all(|x| x.is_finite())
+}
+
+/// Each number of each bundled rig (static TE at its torque) and DTE file (one dynamic run at
+/// 5 Hz and its torque) set to each extreme: refused at parse or solve, or solved with every
+/// number finite; never a panic. `GEARFE_GEAR_SWEEP=all` takes every file, otherwise one of
+/// each kind (CI).
+#[test]
+fn extremes_gear_files_never_succeed_with_non_finite_results() {
+    use gearfe::gear::dynamic::params::DynParams;
+    use gearfe::gear::dynamic::simulate::{excitation_for, Conditions, Simulator, SolverSettings};
+    use gearfe::gear::ste::{run_rig, EvalOptions, SteOptions};
+    let all = std::env::var("GEARFE_GEAR_SWEEP").is_ok_and(|v| v == "all");
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let files = |dir: &str, one: &str| -> Vec<PathBuf> {
+        let mut v: Vec<PathBuf> = std::fs::read_dir(root.join(dir))
+            .map(|rd| rd.filter_map(|e| e.ok().map(|e| e.path())).collect())
+            .unwrap_or_default();
+        v.retain(|p| p.extension().is_some_and(|x| x == "toml"));
+        v.retain(|p| all || p.file_name().is_some_and(|n| n == one));
+        v.sort();
+        v
+    };
+    let (mut runs, mut refused, mut solved, mut bad) = (0usize, 0usize, 0usize, Vec::new());
+    let mut case =
+        |what: String, path: &Path, text: String, f: &dyn Fn(&Path, &str) -> Option<bool>| {
+            runs += 1;
+            match std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| f(path, &text))) {
+                Err(_) => bad.push(format!("{what}: panic")),
+                Ok(None) => refused += 1,
+                Ok(Some(true)) => solved += 1,
+                Ok(Some(false)) => bad.push(format!("{what}: non-finite success")),
+            }
+        };
+    let rig_case = |p: &Path, t: &str| -> Option<bool> {
+        let rig = gearfe::gear::rig::Rig::from_toml_str(t, p).ok()?;
+        let r = run_rig(
+            &rig,
+            rig.file.operating.torque_nm,
+            &[],
+            &SteOptions::default(),
+            &EvalOptions::fast(),
+        )
+        .ok()?;
+        Some(all_finite(
+            r.te_arcsec
+                .iter()
+                .chain(&r.approach_m)
+                .chain(&r.k_tangent_n_per_m)
+                .chain(&r.position_load_n),
+        ))
+    };
+    let dte_case = |p: &Path, t: &str| -> Option<bool> {
+        let d = DynParams::parse(p, t).ok()?;
+        let sim = Simulator::new(
+            d.clone(),
+            excitation_for(&d).ok()?,
+            SolverSettings::default(),
+        );
+        let r = sim
+            .run(&Conditions {
+                speed_hz: 5.0,
+                pinion_torque_nm: d.pinion_torque_nm,
+                effects: Default::default(),
+            })
+            .ok()?;
+        Some(all_finite(
+            r.te_m.iter().chain(&r.static_te_m).chain(&r.force_n),
+        ))
+    };
+    for (dir, one, f) in [
+        (
+            "decks/rigs",
+            "thesis-steel-32-32.toml",
+            &rig_case as &dyn Fn(&Path, &str) -> Option<bool>,
+        ),
+        ("decks/dte", "thesis-steel.toml", &dte_case),
+    ] {
+        for path in files(dir, one) {
+            let text = std::fs::read_to_string(&path).expect("bundled file");
+            // The file itself solves (else every refusal below would prove nothing).
+            assert_eq!(f(&path, &text), Some(true), "{}", path.display());
+            for span in toml_numbers(&text) {
+                for v in TOML_EXTREMES {
+                    let t = replace_span(&text, span, v);
+                    let name = path.file_name().map(|n| n.to_string_lossy().to_string());
+                    let what = format!("{} line {} = {v}", name.unwrap_or_default(), span.0 + 1);
+                    case(what, &path, t, f);
+                }
+            }
+        }
+    }
+    println!(
+        "extremes gear files: {runs} runs, {refused} refused, {solved} solved finite, {} bad",
+        bad.len()
+    );
+    for b in bad.iter().take(20) {
+        println!("  {b}");
+    }
+    assert!(runs > 100, "{runs} runs");
+    assert!(
+        bad.is_empty(),
+        "{} bad: {:?}",
+        bad.len(),
+        &bad[..bad.len().min(5)]
+    );
+}
+
+/// Found by `fuzz_deck_solve`: NLPARM NINC = 4294967296 kept every increment's state and
+/// exhausted the machine's memory (OOM kill, no message). NINC and MAXITER are bounded at
+/// their fields.
+#[test]
+fn fuzz_found_nlparm_ninc_2_pow_32_is_refused_at_the_field() {
+    let deck = |ninc: &str, maxiter: &str| {
+        format!(
+            "SOL 106\nCEND\nSPC = 1\nNLPARM = 1\nSUBCASE 1\n  LOAD = 1\n  DISP = ALL\nBEGIN BULK\n\
+             GRID,1,,0.,0.,0.,,23456\nGRID,2,,1.,0.,0.\nCELAS2,1,1000.,1,1\n\
+             PGAP,10,0.05,0.,1.+6,10.,0.\nCGAP,10,10,1,2,0.,1.,0.\nSPC1,1,123456,2\n\
+             FORCE,1,1,0,20.,1.,0.,0.\nNLPARM,1,{ninc},,ITER,1,{maxiter},PW,NO\nENDDATA\n"
+        )
+    };
+    let f = run_text("ninc_huge.bdf", &deck("4294967296", "25")).expect_err("NINC 2^32");
+    let d = f.diagnostics.iter().find(|d| d.is_error()).expect("error");
+    assert_eq!(d.code, "E1305", "{}", f.render());
+    assert!(
+        d.message
+            .contains("NINC = 4294967296 exceeds the limit 10000"),
+        "{}",
+        d.message
+    );
+    assert_eq!(
+        d.span.map(|s| (s.line, s.col)),
+        Some((16, 10)),
+        "{}",
+        f.render()
+    );
+    let f = run_text("maxiter_huge.bdf", &deck("10", "99999999")).expect_err("MAXITER");
+    assert!(f.render().contains("MAXITER"), "{}", f.render());
+    // At the limits it solves: open gap, u = F / (k + KB) = 20 / 1010.
+    let ok = run_text("ninc_limit.bdf", &deck("10000", "1000")).expect("NINC = 10000 solves");
+    let sc = ok.results.subcases.last().expect("subcase");
+    let t1 = sc
+        .displacements
+        .iter()
+        .find(|g| g.grid == 1)
+        .expect("grid 1")
+        .t1;
+    assert!((t1 - 20.0 / 1010.0).abs() < 1e-9, "t1 = {t1}");
 }

@@ -333,3 +333,40 @@ fn te_grid_is_bounded() {
         "{m}"
     );
 }
+
+/// docs/LIMITS.md lists every constant of `gear::limits` (the reference the errors point at).
+#[test]
+fn limits_doc_lists_every_constant() {
+    let src = read("src/gear/limits.rs");
+    let doc = read("docs/LIMITS.md");
+    let names: Vec<&str> = src
+        .lines()
+        .filter_map(|l| l.trim().strip_prefix("pub const "))
+        .filter_map(|l| l.split(':').next())
+        .collect();
+    assert!(names.len() > 30, "{names:?}");
+    let missing: Vec<_> = names
+        .iter()
+        .filter(|n| !doc.contains(&format!("`{n}`")))
+        .collect();
+    assert!(
+        missing.is_empty(),
+        "missing from docs/LIMITS.md: {missing:?}"
+    );
+    // The values stated for the sizes are the constants' values.
+    for (name, v) in [
+        ("MAX_TEETH", limits::MAX_TEETH as usize),
+        ("MAX_SAMPLES_PER_MESH", limits::MAX_SAMPLES_PER_MESH),
+        ("MAX_POSITIONS_PER_MESH", limits::MAX_POSITIONS_PER_MESH),
+        ("MAX_FACE_SLICES", limits::MAX_FACE_SLICES),
+    ] {
+        let row = doc
+            .lines()
+            .find(|l| l.starts_with(&format!("| `{name}` |")));
+        assert_eq!(
+            row.and_then(|r| r.split('|').nth(2)).map(str::trim),
+            Some(v.to_string().as_str()),
+            "{name}"
+        );
+    }
+}

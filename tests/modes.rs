@@ -816,3 +816,36 @@ fn free_free_plate_with_cbeam_stiffener_has_six_rigid_body_modes() {
         );
     }
 }
+
+/// Issue 21: E3104 carried no location. A grounded spring of negative stiffness under a mass
+/// (K indefinite): the error names the subcase, its EIGRL and the GRID and component of the
+/// first negative pivot, and points at that GRID's card.
+#[test]
+fn negative_stiffness_e3104_names_subcase_eigrl_and_grid() {
+    let deck = "SOL 103\nCEND\nSUBCASE 7\n  METHOD = 10\nBEGIN BULK\n\
+                GRID,1,,0.,0.,0.,,23456\nGRID,2,,1.,0.,0.,,23456\n\
+                CONM2,11,1,,2.\nCONM2,12,2,,2.\n\
+                CELAS2,1,1000.,1,1\nCELAS2,2,-3000.,2,1\nCELAS2,3,1000.,1,1,2,1\n\
+                EIGRL,10,,,2\nENDDATA\n";
+    let p = temp_deck("negative_spring", deck);
+    let f = run_deck(&p).expect_err("K indefinite");
+    let d = f
+        .diagnostics
+        .iter()
+        .find(|d| d.code == "E3104")
+        .unwrap_or_else(|| panic!("{}", f.render()));
+    assert!(
+        d.message
+            .starts_with("subcase 7 (METHOD = 10, EIGRL 10): K has 1 negative eigenvalue"),
+        "{}",
+        d.message
+    );
+    assert!(d.message.contains("component 1"), "{}", d.message);
+    let line = d.span.map(|s| s.line);
+    assert!(
+        matches!(line, Some(6) | Some(7)),
+        "{:?}: {}",
+        line,
+        f.render()
+    );
+}

@@ -440,7 +440,7 @@ fn wheel(d: &GearData, name: &str) -> Result<WheelGeometry, GeometryError> {
         return Err(gerr(
             f("teeth"),
             format!(
-                "{} teeth: expected 5..={} (docs/RIG.md, Limits)",
+                "{} teeth: expected 5..={} (docs/LIMITS.md)",
                 d.teeth,
                 super::limits::MAX_TEETH
             ),

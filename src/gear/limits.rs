@@ -4,8 +4,8 @@
 //! times the measured bytes and seconds per sample (debug build, 2 shared cores; a release
 //! build runs about 10x faster at the same memory). Ranges of physical reals are wide enough
 //! for any real gear pair and narrow enough to refuse what is not one (a 1e-200 m radius, a
-//! 1e308 Hz speed), so no non-finite number can appear downstream. Documented in docs/RIG.md,
-//! docs/DTE.md and docs/SIGNAL.md ("Limits"); reproduce the per-sample costs with
+//! 1e308 Hz speed), so no non-finite number can appear downstream. Listed in docs/LIMITS.md
+//! (a test holds that list to the constants here); reproduce the per-sample costs with
 //! `/usr/bin/time -f "%e s %M kB" gearfe dte decks/dte/thesis-steel.toml --speeds 2:6:0.5`
 //! on a deck with `pinion_teeth = 3200`.
 
@@ -213,7 +213,7 @@ pub fn too_large(
         .unwrap_or_default();
     format!(
         "{what} = {asked} exceeds the limit {limit} (the request needs about {}{time}; \
-         limits in docs/RIG.md, docs/DTE.md, docs/SIGNAL.md)",
+         limits in docs/LIMITS.md)",
         human_bytes(n * bytes_per)
     )
 }
@@ -236,7 +236,7 @@ pub fn check_dte_samples(samples: u128) -> Result<usize, String> {
 pub fn check_speed_sweep(speeds: usize, samples_per_run: usize) -> Result<(), String> {
     if speeds > MAX_SPEEDS {
         return Err(format!(
-            "{speeds} speeds exceed the limit {MAX_SPEEDS} (docs/DTE.md, Limits)"
+            "{speeds} speeds exceed the limit {MAX_SPEEDS} (docs/LIMITS.md)"
         ));
     }
     let total = speeds as u128 * samples_per_run as u128;
@@ -270,7 +270,7 @@ pub fn check_ste_positions(positions: u128) -> Result<usize, String> {
 pub fn check_torque_sweep(torques: usize, positions_per_run: usize) -> Result<(), String> {
     if torques > MAX_TORQUES {
         return Err(format!(
-            "{torques} torques exceed the limit {MAX_TORQUES} (docs/RIG.md, Limits)"
+            "{torques} torques exceed the limit {MAX_TORQUES} (docs/LIMITS.md)"
         ));
     }
     let total = torques as u128 * positions_per_run as u128;

@@ -471,6 +471,12 @@ pub fn run(name: &str, seeds: &[Seed], default_secs: f64, target: impl Fn(&Path,
                 .bytes()
                 .fold(0u64, |h, b| h.wrapping_mul(31) ^ b as u64),
     );
+    let trace = std::env::var("GEARFE_FUZZ_TRACE").is_ok_and(|v| v == "1");
+    let current = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join(format!("target/fuzz-failures/{name}-current.txt"));
+    if trace {
+        let _ = std::fs::create_dir_all(current.parent().unwrap_or(Path::new(".")));
+    }
     let t0 = Instant::now();
     let mut rep = Report::default();
     loop {
@@ -487,6 +493,10 @@ pub fn run(name: &str, seeds: &[Seed], default_secs: f64, target: impl Fn(&Path,
         } else {
             mutate(&mut rng, &s.text, &o.text)
         };
+        if trace {
+            // A case that hangs or exhausts memory cannot be caught: keep it on disk first.
+            let _ = std::fs::write(&current, &input);
+        }
         IN_CASE.with(|c| c.set(true));
         let r = catch_unwind(AssertUnwindSafe(|| target(&s.path, &input)));
         IN_CASE.with(|c| c.set(false));

@@ -254,6 +254,11 @@ pub struct Nlparm {
     pub lstol: Option<f64>,
 }
 
+/// Largest NLPARM NINC: each increment is solved and its state kept for the output.
+pub const MAX_NINC: i64 = 10_000;
+/// Largest NLPARM |MAXITER| (iterations per increment, each a factorization).
+pub const MAX_NLPARM_ITER: i64 = 1_000;
+
 impl Nlparm {
     pub(crate) fn parse(raw: &RawCard<'_>) -> Parsed<Located<Nlparm>> {
         let mut f = Fields::new(raw);
@@ -262,12 +267,31 @@ impl Nlparm {
         if ninc.is_some_and(|n| n <= 0) {
             f.push(raw.field_error("E1305", 3, "NINC", "NINC must be > 0"));
         }
+        if let Some(n) = ninc.filter(|n| *n > MAX_NINC) {
+            // Every increment's state is kept for the output: NINC = 2^32 exhausted memory.
+            f.push(raw.field_error(
+                "E1305",
+                3,
+                "NINC",
+                format!(
+                    "NINC = {n} exceeds the limit {MAX_NINC} (each increment is solved and kept)"
+                ),
+            ));
+        }
         if f.real_or(4, "DT").is_some_and(|d| d != 0.0) {
             f.unsupported(4, "DT", "NLPARM DT (creep time step) is not supported");
         }
         let kmethod = f.keyword_or(5, "KMETHOD", &["AUTO", "ITER", "SEMI", "FNT", "PFNT"]);
         let kstep = f.int_or(6, "KSTEP");
         let maxiter = f.int_or(7, "MAXITER");
+        if let Some(n) = maxiter.filter(|n| n.abs() > MAX_NLPARM_ITER) {
+            f.push(raw.field_error(
+                "E1305",
+                7,
+                "MAXITER",
+                format!("|MAXITER| = {} exceeds the limit {MAX_NLPARM_ITER} (one factorization per iteration)", n.abs()),
+            ));
+        }
         let conv = f.text_or(8, "CONV");
         if let Some(c) = &conv {
             if !c.chars().all(|ch| matches!(ch, 'U' | 'P' | 'W' | 'V')) {

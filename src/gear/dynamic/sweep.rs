@@ -65,7 +65,7 @@ pub fn parse_speeds(s: &str) -> Result<Vec<f64>, String> {
         let n = ((b - a) / st + 0.5).floor();
         if n.is_nan() || n >= limits::MAX_SPEEDS as f64 {
             return Err(bad(&format!(
-                "{} speeds exceed the limit {} (docs/DTE.md, Limits)",
+                "{} speeds exceed the limit {} (docs/LIMITS.md)",
                 n + 1.0,
                 limits::MAX_SPEEDS
             )));
@@ -76,7 +76,7 @@ pub fn parse_speeds(s: &str) -> Result<Vec<f64>, String> {
     };
     if v.len() > limits::MAX_SPEEDS {
         return Err(bad(&format!(
-            "{} speeds exceed the limit {} (docs/DTE.md, Limits)",
+            "{} speeds exceed the limit {} (docs/LIMITS.md)",
             v.len(),
             limits::MAX_SPEEDS
         )));

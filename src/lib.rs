@@ -2,7 +2,7 @@
 //! (TE) solvers.
 //!
 //! Module dependencies flow one way (see `docs/ARCHITECTURE.md`):
-//! `diag, ids, fsio, plot, dsp, formats` (foundations) -> [`deck`] -> [`model`] -> [`elements`] ->
+//! `diag, ids, limits, material, fsio, plot, dsp, formats` (foundations) -> [`deck`] -> [`model`] -> [`elements`] ->
 //! [`assembly`] -> [`solvers`] -> [`gear`] -> [`signal`] / [`compare`] -> [`output`] -> [`cli`].
 #![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used))]
 // Diagnostics are rich (span, notes, help) and only travel on error paths.
@@ -13,6 +13,7 @@ pub mod dsp;
 pub mod formats;
 pub mod fsio;
 pub mod ids;
+pub mod limits;
 pub mod material;
 pub mod plot;
 

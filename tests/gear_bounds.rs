@@ -1,5 +1,5 @@
 //! Issue 21 ("Results that cannot lie"), gear side: the fuzzing reproducers as regression
-//! tests. Every size has a bound from `gear::limits` with an error naming the file and key (or
+//! tests. Every size has a bound from `limits` with an error naming the file and key (or
 //! the flag), the limit and the cost; absurd reals are refused with their key; a TE beyond one
 //! radian is refused at its line; declared encoder lines are checked against the edge rate.
 //! Each bound is checked on both sides (at the limit accepted, one past it refused).
@@ -9,9 +9,9 @@ use gearfe::formats::te_record::TeRecord;
 use gearfe::gear::dynamic::params::DynParams;
 use gearfe::gear::dynamic::simulate::{excitation_for, Conditions, Simulator, SolverSettings};
 use gearfe::gear::dynamic::sweep;
-use gearfe::gear::limits;
 use gearfe::gear::ste::{SteModel, SteOptions};
 use gearfe::gear::Rig;
+use gearfe::limits;
 use gearfe::signal::{plan_grid, TeOptions};
 use std::path::{Path, PathBuf};
 
@@ -334,10 +334,10 @@ fn te_grid_is_bounded() {
     );
 }
 
-/// docs/LIMITS.md lists every constant of `gear::limits` (the reference the errors point at).
+/// docs/LIMITS.md lists every constant of `limits` (the reference the errors point at).
 #[test]
 fn limits_doc_lists_every_constant() {
-    let src = read("src/gear/limits.rs");
+    let src = read("src/limits.rs");
     let doc = read("docs/LIMITS.md");
     let names: Vec<&str> = src
         .lines()

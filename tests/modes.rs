@@ -744,10 +744,21 @@ fn free_free_lumped_cbar_frame_has_six_rigid_body_modes() {
     }
     s.push_str("EIGRL,10,,,10\nENDDATA\n");
     let o = run(&temp_deck("lframe_lumped", &s));
-    assert_sound(&o);
     assert!(!o.diagnostics.iter().any(|d| d.code == "W3105"));
+    assert_six_rigid_body_modes(&o);
+}
+
+/// Sturm check and residuals sound, exactly six rigid-body modes, each below 1e-6 of the first
+/// elastic eigenvalue.
+fn assert_six_rigid_body_modes(o: &RunOutput) {
+    assert_sound(o);
     let sc = &o.results.subcases[0];
-    assert_eq!(sc.extra["rigid_body_modes"].as_u64(), Some(6));
+    assert_eq!(
+        sc.extra["rigid_body_modes"].as_u64(),
+        Some(6),
+        "{:?}",
+        freqs(o)
+    );
     for m in sc.modes.iter().take(6) {
         assert!(
             m.eigenvalue.abs() < 1e-6 * sc.modes[6].eigenvalue,
@@ -800,21 +811,7 @@ fn free_free_plate_with_cbeam_stiffener_has_six_rigid_body_modes() {
     }
     s.push_str("EIGRL,10,,,10\nENDDATA\n");
     let o = run(&temp_deck("plate_cbeam_lumped", &s));
-    assert_sound(&o);
-    let sc = &o.results.subcases[0];
-    assert_eq!(
-        sc.extra["rigid_body_modes"].as_u64(),
-        Some(6),
-        "{:?}",
-        freqs(&o)
-    );
-    for m in sc.modes.iter().take(6) {
-        assert!(
-            m.eigenvalue.abs() < 1e-6 * sc.modes[6].eigenvalue,
-            "{:e}",
-            m.eigenvalue
-        );
-    }
+    assert_six_rigid_body_modes(&o);
 }
 
 /// Issue 21: E3104 carried no location. A grounded spring of negative stiffness under a mass

@@ -9,7 +9,7 @@
 use super::csvmeta::{self, CsvMeta};
 use super::te_record::Source;
 use super::FormatError;
-use crate::gear::limits;
+use crate::limits;
 use std::fmt::Write as _;
 use std::path::Path;
 

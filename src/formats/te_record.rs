@@ -4,7 +4,7 @@
 
 use super::csvmeta::{self, CsvMeta};
 use super::FormatError;
-use crate::gear::limits;
+use crate::limits;
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -243,7 +243,7 @@ impl TeRecord {
     }
 }
 
-/// Teeth, speed and torque of a record or an edge file against `gear::limits`, with the line of
+/// Teeth, speed and torque of a record or an edge file against `limits`, with the line of
 /// the metadata key.
 pub(crate) fn check_meta_ranges(
     path: &Path,

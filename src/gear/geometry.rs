@@ -436,17 +436,17 @@ impl PairGeometry {
 
 fn wheel(d: &GearData, name: &str) -> Result<WheelGeometry, GeometryError> {
     let f = |k: &str| format!("{name}.{k}");
-    if !(5..=super::limits::MAX_TEETH).contains(&d.teeth) {
+    if !(5..=crate::limits::MAX_TEETH).contains(&d.teeth) {
         return Err(gerr(
             f("teeth"),
             format!(
                 "{} teeth: expected 5..={} (docs/LIMITS.md)",
                 d.teeth,
-                super::limits::MAX_TEETH
+                crate::limits::MAX_TEETH
             ),
         ));
     }
-    if !(super::limits::MODULE_M.contains(d.module_m) && d.module_m < 1.0) {
+    if !(crate::limits::MODULE_M.contains(d.module_m) && d.module_m < 1.0) {
         return Err(gerr(
             f("module_m"),
             format!(
@@ -461,7 +461,7 @@ fn wheel(d: &GearData, name: &str) -> Result<WheelGeometry, GeometryError> {
             format!("{} deg: expected 5 < alpha < 45", d.pressure_angle_deg),
         ));
     }
-    if !(super::limits::FACE_WIDTH_M.contains(d.face_width_m) && d.face_width_m < 10.0) {
+    if !(crate::limits::FACE_WIDTH_M.contains(d.face_width_m) && d.face_width_m < 10.0) {
         return Err(gerr(
             f("face_width_m"),
             format!("{} m: must be in [1e-5, 10) m (metres)", d.face_width_m),

@@ -12,7 +12,6 @@
 //!   the mesh excitation tables for the dynamic model. [`simplex`]: the thesis' search.
 //! - [`tooth`]: rack-generated spur tooth profile (involute + trochoidal fillet) and section
 //!   meshes; [`fe_compliance`]: C_B (3D) and C_c (2D) from FE, tooth-compliance/1 output.
-//! - [`limits`]: every size bound and physical range of the gear side, in one place.
 //! - [`report`]: te-record/1, CSV/JSON tables and SVG/PNG figures of static TE runs.
 //! - [`dynamic`]: the 12-DOF dynamic TE model (modes, periodic and transient responses, speed
 //!   sweeps; `docs/DTE.md`).
@@ -23,7 +22,6 @@ pub mod effects;
 pub mod fe_compliance;
 pub mod gearbox;
 pub mod geometry;
-pub mod limits;
 pub mod report;
 pub mod rig;
 pub mod simplex;

@@ -10,8 +10,8 @@
 
 use super::effects::{Effect, ReliefShape, WheelSel};
 use super::geometry::{GearData, GeometryError, PairGeometry, Wheel};
-use super::limits;
 use crate::formats::FormatError;
+use crate::limits;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};

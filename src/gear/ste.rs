@@ -33,10 +33,10 @@
 use super::compliance::{self, FlankPoint, HertzCtx, PairCompliance};
 use super::effects::{Effect, ReliefShape, Term, WheelSel};
 use super::geometry::{PairGeometry, Wheel};
-use super::limits;
 use super::rig::{Rig, SolverMethod};
 use super::simplex::{self, SimplexOptions};
 use crate::formats::te_record::{Source, TeRecord, ARCSEC_PER_RAD};
+use crate::limits;
 use rayon::prelude::*;
 use std::f64::consts::PI;
 
@@ -548,7 +548,7 @@ impl SteModel {
         self.positions_per_mesh * self.geometry.basic_period_meshes() as usize
     }
 
-    /// Check a torque sweep of `torques` evaluations against `gear::limits` (count, and the
+    /// Check a torque sweep of `torques` evaluations against `limits` (count, and the
     /// positions written in all).
     pub fn check_torque_sweep(&self, torques: usize) -> Result<(), String> {
         limits::check_torque_sweep(torques, self.positions_per_basic_period())

@@ -32,7 +32,7 @@ use super::interp::{interp_sorted, Interp};
 use super::te::{finish, AngleGrid, Method, TeTrace};
 use super::{input_err, SignalError};
 use crate::formats::encoder_edges::EncoderEdges;
-use crate::gear::limits;
+use crate::limits;
 use rustfft::num_complex::Complex;
 use rustfft::FftPlanner;
 use std::f64::consts::{PI, TAU};

@@ -76,7 +76,7 @@ pub fn analysed(rec: &TeRecord) -> Result<Analysed, SignalError> {
     if let Some(j) = rec
         .te_arcsec
         .iter()
-        .position(|v| !v.is_finite() || v.abs() > crate::gear::limits::MAX_TE_ARCSEC)
+        .position(|v| !v.is_finite() || v.abs() > crate::limits::MAX_TE_ARCSEC)
     {
         return Err(input_err(format!(
             "TE sample {j} is {:e} arcsec: not a transmission error (|TE| <= 1 rad)",

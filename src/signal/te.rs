@@ -12,7 +12,7 @@ use super::interp::{eval_uniform, interp_sorted, Interp};
 use super::{basic_period_revs, detrend_synchronous, input_err, SignalError, ARCSEC};
 use crate::formats::encoder_edges::EncoderEdges;
 use crate::formats::te_record::{Source, TeRecord};
-use crate::gear::limits;
+use crate::limits;
 use std::f64::consts::TAU;
 
 /// How a TE trace was obtained.

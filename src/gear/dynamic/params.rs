@@ -6,7 +6,7 @@
 //! `decks/dte/*.toml` for the thesis sets.
 
 use crate::formats::FormatError;
-use crate::gear::limits;
+use crate::limits;
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 
@@ -293,7 +293,7 @@ impl DynParams {
                 format!("expected \"{FORMAT}\", found \"{}\"", f.format),
             ));
         }
-        // Every real is checked against its physical range (gear::limits) so that no absurd
+        // Every real is checked against its physical range (limits) so that no absurd
         // value (a 1e-200 m radius) can turn into a non-finite number downstream.
         let ranged = |section: &str, key: &str, v: f64, r: limits::Range| {
             r.check(v).map_err(|m| err(section, key, m))

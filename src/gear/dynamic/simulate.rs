@@ -13,7 +13,7 @@ use super::periodic::{self, PeriodicError, PeriodicProblem, Transfers};
 use super::transient::{self, Drive, Duration, Integrator, PhaseNoise};
 use crate::dsp::{self, Line};
 use crate::formats::te_record::{Source, TeRecord, ARCSEC_PER_RAD};
-use crate::gear::limits;
+use crate::limits;
 use std::f64::consts::TAU;
 
 /// Steady-state method.

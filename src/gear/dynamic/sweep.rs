@@ -3,7 +3,7 @@
 
 use super::effects::DynEffects;
 use super::simulate::{Conditions, RunResult, SimError, Simulator};
-use crate::gear::limits;
+use crate::limits;
 use rayon::prelude::*;
 
 /// One row of a sweep summary.
@@ -88,7 +88,7 @@ pub fn parse_speeds(s: &str) -> Result<Vec<f64>, String> {
 }
 
 /// Check a whole sweep before it starts: the speed count and speeds x samples per run (every
-/// run is kept in memory and written) against `gear::limits`.
+/// run is kept in memory and written) against `limits`.
 pub fn check_sweep(sim: &Simulator, speeds: &[f64]) -> Result<(), String> {
     let n = sim.samples_per_run()?;
     limits::check_speed_sweep(speeds.len(), n).map_err(|m| format!("--speeds: {m}"))

@@ -1,4 +1,5 @@
-//! Every bound on a gear-side size and every accepted physical range, in one place.
+//! Every bound on a gear-side size and every accepted physical range, in one place (a
+//! foundation module: the readers in `formats` use it as much as `gear` and `signal`).
 //!
 //! Sizes are bounded by what a request costs: the number of samples a run holds and writes
 //! times the measured bytes and seconds per sample (debug build, 2 shared cores; a release
@@ -8,8 +9,6 @@
 //! (a test holds that list to the constants here); reproduce the per-sample costs with
 //! `/usr/bin/time -f "%e s %M kB" gearfe dte decks/dte/thesis-steel.toml --speeds 2:6:0.5`
 //! on a deck with `pinion_teeth = 3200`.
-
-use crate::formats::te_record::ARCSEC_PER_RAD;
 
 /// Teeth per wheel (rig and DTE files).
 pub const MAX_TEETH: u32 = 1000;
@@ -66,7 +65,9 @@ pub const MAX_EDGES: usize = 1 << 24;
 /// Declared encoder lines must match the edge rate within this fraction.
 pub const LINES_RATE_TOLERANCE: f64 = 0.01;
 /// Largest |TE| a record may hold [arcsec]: one radian, beyond any mesh.
-pub const MAX_TE_ARCSEC: f64 = ARCSEC_PER_RAD;
+// The value of `formats::te_record::ARCSEC_PER_RAD`, written out: `limits` sits below
+// `formats` in the module order (a unit test holds the two equal).
+pub const MAX_TE_ARCSEC: f64 = 206_264.806_247_096_36;
 
 /// An accepted range of a physical real.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -325,6 +326,11 @@ mod tests {
         assert!(!DRIVING_TORQUE_NM.contains(0.0));
         let m = RADIUS_M.check(1e-200).unwrap_err();
         assert!(m.contains("1e-200 m") && m.contains("[1e-4, 1e1] m"), "{m}");
+    }
+
+    #[test]
+    fn max_te_is_one_radian() {
+        assert_eq!(MAX_TE_ARCSEC, crate::formats::te_record::ARCSEC_PER_RAD);
     }
 
     #[test]

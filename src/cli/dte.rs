@@ -86,6 +86,13 @@ fn fmt_speed(s: f64) -> String {
 }
 
 pub fn run(a: &DteArgs) -> Result<Outcome, CliError> {
+    // The flags are checked before any work (a bad --speeds used to show after the modes).
+    let speeds = a
+        .speeds
+        .as_deref()
+        .map(sweep::parse_speeds)
+        .transpose()
+        .map_err(err)?;
     let set = crate::fsio::OutputSet::for_command(a.out.as_deref(), "dte", &a.input)?;
     let final_out = set.final_dir().to_path_buf();
     let out = set.dir();
@@ -147,6 +154,9 @@ pub fn run(a: &DteArgs) -> Result<Outcome, CliError> {
         ..Default::default()
     };
     let sim = Simulator::new(params.clone(), excitation, settings);
+    if let Some(speeds) = &speeds {
+        sweep::check_sweep(&sim, speeds).map_err(err)?;
+    }
     let model = sim.model(&fx);
     let modes = modal::modes(&model).map_err(err)?;
     println!(
@@ -169,13 +179,11 @@ pub fn run(a: &DteArgs) -> Result<Outcome, CliError> {
             params.pinion_teeth
         );
     }
-    let Some(spec) = &a.speeds else {
+    let Some(speeds) = speeds else {
         set.commit()?;
         println!("outputs in {}", final_out.display());
         return Ok(Outcome::Success);
     };
-    let speeds = sweep::parse_speeds(spec).map_err(err)?;
-    sweep::check_sweep(&sim, &speeds).map_err(err)?;
     let torque = a.torque.unwrap_or(params.pinion_torque_nm);
     let pb = indicatif::ProgressBar::new(speeds.len() as u64);
     pb.set_style(

@@ -161,7 +161,7 @@ pub fn run(args: &SteArgs) -> Result<Outcome, CliError> {
         .map(|&t| {
             let r = model
                 .evaluate(t, &effects, &eval)
-                .map_err(|e| format!("{t} N m: {e}"))?;
+                .map_err(|e| format!("{} N m: {e}", crate::limits::num(t)))?;
             let files =
                 report::write_run(&r, out, &title, &note, ropts).map_err(|e| e.to_string())?;
             bar.inc(1);

@@ -292,8 +292,19 @@ struct SweepCount {
     successes: usize,
     non_finite_successes: usize,
     panics: usize,
+    /// Solver errors (E3xxx) naming no grid, element or subcase and pointing at no card.
+    unlocated: usize,
     by_code: BTreeMap<String, usize>,
     bad: Vec<String>,
+}
+
+/// A diagnostic that points at a card or names a grid, element or subcase.
+fn located(d: &gearfe::diag::Diagnostic) -> bool {
+    d.span.is_some()
+        || d.card.is_some()
+        || ["subcase", "GRID", "element", "CGAP", "increment"]
+            .iter()
+            .any(|w| d.message.contains(w))
 }
 
 /// Run `deck` with each selected field set to each sweep value.
@@ -324,6 +335,20 @@ fn sweep_deck(deck: &Path, select: impl Fn(&[RealField]) -> Vec<RealField>, c: &
                 }
                 Ok(Err(fail)) => {
                     c.errors += 1;
+                    // Issue 21: every solver error names where it arose.
+                    for d in fail.diagnostics.iter().filter(|d| d.is_error()) {
+                        if d.code.starts_with("E3") && !located(d) {
+                            c.bad.push(format!(
+                                "{} {} field {} = {v}: unlocated {}: {}",
+                                deck.display(),
+                                f.card,
+                                f.number,
+                                d.code,
+                                d.message
+                            ));
+                            c.unlocated += 1;
+                        }
+                    }
                     let code = fail
                         .diagnostics
                         .iter()
@@ -354,8 +379,8 @@ fn sweep_deck(deck: &Path, select: impl Fn(&[RealField]) -> Vec<RealField>, c: &
 
 fn sweep_report(what: &str, c: &SweepCount) {
     println!(
-        "extremes {what}: {} runs, {} errors, {} successes, {} successes with non-finite results, {} panics",
-        c.runs, c.errors, c.successes, c.non_finite_successes, c.panics
+        "extremes {what}: {} runs, {} errors ({} solver errors without a location), {} successes, {} successes with non-finite results, {} panics",
+        c.runs, c.errors, c.unlocated, c.successes, c.non_finite_successes, c.panics
     );
     println!("  first error codes: {:?}", c.by_code);
     for b in c.bad.iter().take(20) {
@@ -363,6 +388,7 @@ fn sweep_report(what: &str, c: &SweepCount) {
     }
     assert_eq!(c.panics, 0, "{what}: panics");
     assert_eq!(c.non_finite_successes, 0, "{what}: non-finite successes");
+    assert_eq!(c.unlocated, 0, "{what}: solver errors without a location");
     assert!(c.runs > 0);
 }
 
@@ -445,6 +471,7 @@ fn extremes_full_sweep_of_bundled_decks() {
         total.successes += c.successes;
         total.non_finite_successes += c.non_finite_successes;
         total.panics += c.panics;
+        total.unlocated += c.unlocated;
         for (k, v) in c.by_code {
             *total.by_code.entry(k).or_default() += v;
         }

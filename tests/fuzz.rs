@@ -793,3 +793,22 @@ fn fuzz_found_nlparm_ninc_2_pow_32_is_refused_at_the_field() {
         .t1;
     assert!((t1 - 20.0 / 1010.0).abs() < 1e-9, "t1 = {t1}");
 }
+
+/// Found by `fuzz_deck_solve`: decks/verification/gap_block_friction.bdf with grid 1 moved to
+/// x = 0.8 (the gap axis skewed against the push) ran forever, memory growing (4.9 GB after
+/// 12 min): the bisection count restarted after every converged increment, so the step halved
+/// without bound until t + step == t "converged" at every pass. The step now stops at the
+/// nominal increment / 2^5 and the run fails with E3110 at the CGAP.
+#[test]
+fn fuzz_found_sol106_skewed_friction_gap_ends_with_e3110() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let text = std::fs::read_to_string(root.join("decks/verification/gap_block_friction.bdf"))
+        .expect("bundled deck")
+        .replace("GRID,1,,0.,1.,0.,,3456", "GRID,1,,0.8,1.,0.,,3456");
+    assert!(text.contains("GRID,1,,0.8,1.,0.,,3456"));
+    let f = run_text("skewed_friction.bdf", &text).expect_err("does not converge");
+    let d = f.diagnostics.iter().find(|d| d.is_error()).expect("error");
+    assert_eq!(d.code, "E3110", "{}", f.render());
+    assert!(d.message.contains("after 5 bisection(s)"), "{}", d.message);
+    assert!(d.message.contains("CGAP 1"), "{}", d.message);
+}

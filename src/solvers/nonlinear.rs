@@ -14,8 +14,9 @@
 //! - The symmetric tangent (`GapResponse::tangent_sym`) keeps the Cholesky path: only the
 //!   slip coupling dF_t/du is dropped, which slows (never misleads) convergence while slipping.
 //! - On non-convergence the increment is bisected (up to [`Options::max_bisections`] times,
-//!   NASTRAN's MAXBIS default 5); if that fails the error names the gaps whose state kept
-//!   changing and says what to try.
+//!   NASTRAN's MAXBIS default 5; the step never below 1/NINC / 2^5, however many increments
+//!   converged in between); if that fails the error names the gaps whose state kept changing
+//!   and says what to try.
 //!
 //! Loads: subcase n applies its LOAD set (and enforced SPC values) as totals; the increments
 //! go linearly from the state where subcase n-1 ended (NASTRAN SOL 106 behaviour). The load
@@ -876,6 +877,7 @@ fn solve_impl(
             linear,
         };
         let full = 1.0 / params.ninc as f64;
+        let min_step = full / (1u64 << opts.max_bisections.min(52)) as f64;
         let mut step = full;
         let mut t = 0.0f64;
         let mut bis = 0usize;
@@ -913,14 +915,20 @@ fn solve_impl(
                 }
                 Err(f) => {
                     let retry = matches!(f, Failure::NoConvergence { .. });
-                    if retry && bis < opts.max_bisections {
+                    // The step never falls below the nominal increment / 2^max_bisections: `bis`
+                    // restarts after each success, and unbounded halving once reached steps
+                    // below the ulp of t (t1 == t "converged" forever, memory growing).
+                    if retry && bis < opts.max_bisections && 0.5 * step >= min_step {
                         bis += 1;
                         step *= 0.5;
                         good = 0;
                         continue;
                     }
+                    // Reported as halvings of the nominal increment (the step, not this
+                    // increment's count).
+                    let halvings = (full / step).log2().round() as usize;
                     return Err(vec![failure_diag(
-                        model, &gaps, sy, sc, t1, &params, bis, f,
+                        model, &gaps, sy, sc, t1, &params, halvings, f,
                     )]);
                 }
             }

@@ -233,24 +233,55 @@ pub fn check_dte_samples(samples: u128) -> Result<usize, String> {
     Ok(samples as usize)
 }
 
+/// Check a sweep of runs: their count, and the total samples (or positions) it holds and
+/// writes.
+struct Sweep {
+    /// Plural noun of a run: "speeds", "torques".
+    runs: &'static str,
+    /// Samples (positions) of a run.
+    unit: &'static str,
+    max_runs: usize,
+    max_total: usize,
+    bytes_per: f64,
+    seconds_per: f64,
+}
+
+impl Sweep {
+    fn check(&self, runs: usize, per_run: usize) -> Result<(), String> {
+        let Sweep {
+            runs: noun, unit, ..
+        } = self;
+        if runs > self.max_runs {
+            return Err(format!(
+                "{runs} {noun} exceed the limit {} (docs/LIMITS.md)",
+                self.max_runs
+            ));
+        }
+        let total = runs as u128 * per_run as u128;
+        if total > self.max_total as u128 {
+            return Err(too_large(
+                &format!("{noun} x {unit} per run ({runs} x {per_run})"),
+                total,
+                self.max_total,
+                self.bytes_per,
+                Some(self.seconds_per),
+            ));
+        }
+        Ok(())
+    }
+}
+
 /// Check a speed sweep: count and total samples.
 pub fn check_speed_sweep(speeds: usize, samples_per_run: usize) -> Result<(), String> {
-    if speeds > MAX_SPEEDS {
-        return Err(format!(
-            "{speeds} speeds exceed the limit {MAX_SPEEDS} (docs/LIMITS.md)"
-        ));
+    Sweep {
+        runs: "speeds",
+        unit: "samples",
+        max_runs: MAX_SPEEDS,
+        max_total: MAX_SWEEP_SAMPLES,
+        bytes_per: SWEEP_BYTES_PER_SAMPLE,
+        seconds_per: DTE_SECONDS_PER_SAMPLE,
     }
-    let total = speeds as u128 * samples_per_run as u128;
-    if total > MAX_SWEEP_SAMPLES as u128 {
-        return Err(too_large(
-            &format!("speeds x samples per run ({speeds} x {samples_per_run})"),
-            total,
-            MAX_SWEEP_SAMPLES,
-            SWEEP_BYTES_PER_SAMPLE,
-            Some(DTE_SECONDS_PER_SAMPLE),
-        ));
-    }
-    Ok(())
+    .check(speeds, samples_per_run)
 }
 
 /// Check the positions of one static solve.
@@ -269,22 +300,15 @@ pub fn check_ste_positions(positions: u128) -> Result<usize, String> {
 
 /// Check a static torque sweep: count and total positions written.
 pub fn check_torque_sweep(torques: usize, positions_per_run: usize) -> Result<(), String> {
-    if torques > MAX_TORQUES {
-        return Err(format!(
-            "{torques} torques exceed the limit {MAX_TORQUES} (docs/LIMITS.md)"
-        ));
+    Sweep {
+        runs: "torques",
+        unit: "positions",
+        max_runs: MAX_TORQUES,
+        max_total: MAX_TORQUE_SWEEP_POSITIONS,
+        bytes_per: STE_WRITTEN_BYTES_PER_POSITION,
+        seconds_per: STE_SECONDS_PER_POSITION,
     }
-    let total = torques as u128 * positions_per_run as u128;
-    if total > MAX_TORQUE_SWEEP_POSITIONS as u128 {
-        return Err(too_large(
-            &format!("torques x positions per run ({torques} x {positions_per_run})"),
-            total,
-            MAX_TORQUE_SWEEP_POSITIONS,
-            STE_WRITTEN_BYTES_PER_POSITION,
-            Some(STE_SECONDS_PER_POSITION),
-        ));
-    }
-    Ok(())
+    .check(torques, positions_per_run)
 }
 
 /// Check the samples of a TE grid or record.

@@ -62,6 +62,9 @@ pub const MAX_DEMOD_SAMPLES: usize = 1 << 23;
 pub const DEMOD_BYTES_PER_SAMPLE: f64 = 100.0;
 /// Edges per shaft of one encoder-edges file.
 pub const MAX_EDGES: usize = 1 << 24;
+/// Ratio between consecutive edge intervals of one shaft beyond which (or below whose
+/// reciprocal) a pulse is missing or doubled.
+pub const PULSE_INTERVAL_RATIO: f64 = 1.5;
 /// Declared encoder lines must match the edge rate within this fraction.
 pub const LINES_RATE_TOLERANCE: f64 = 0.01;
 /// Largest |TE| a record may hold [arcsec]: one radian, beyond any mesh.

@@ -370,3 +370,67 @@ fn limits_doc_lists_every_constant() {
         );
     }
 }
+
+/// A counter that misses a pulse (edges renumbered, as a real recorder writes them) shifted
+/// every later angle by a line pitch: the v6 record with one input edge in 997 dropped gave
+/// TE RMS 104 arcsec instead of 3.3, silently. Missing and doubled pulses are refused at their
+/// line with the interval ratio.
+#[test]
+fn missing_and_doubled_pulses_are_refused_at_their_line() {
+    let text = read("tests/data/te-cases/v6-steel-8hz-30nm-edges-I-II.csv");
+    let head = line_of(&text, "shaft,edge,time_s");
+    let rows: Vec<&str> = text.lines().collect();
+    // Drop the input row of edge 500 and renumber the later input edges.
+    let drop = head
+        + rows[head..]
+            .iter()
+            .position(|l| l.starts_with("input,500,"))
+            .unwrap();
+    let mut out = Vec::new();
+    let mut shift = false;
+    for (i, l) in rows.iter().enumerate() {
+        if i == drop {
+            shift = true;
+            continue;
+        }
+        match l.split(',').collect::<Vec<_>>()[..] {
+            ["input", e, t] if shift => {
+                out.push(format!("input,{},{t}", e.parse::<usize>().unwrap() - 1))
+            }
+            _ => out.push(l.to_string()),
+        }
+    }
+    let missing = out.join("\n") + "\n";
+    let e = EncoderEdges::parse(Path::new("m.csv"), &missing).unwrap_err();
+    // The first input row after the dropped one (now numbered 500).
+    assert_eq!(e.line, line_of(&missing, "input,500,"), "{e}");
+    assert!(e.message.contains("input edge 500 comes"), "{e}");
+    assert!(e.message.contains("2.00x the interval before it"), "{e}");
+    assert!(e.message.contains("about 1 pulse(s) missing"), "{e}");
+    // A doubled trigger: an extra edge 1 us after input edge 500.
+    let mut doubled = Vec::new();
+    for l in text.lines() {
+        if let ["input", e, t] = l.split(',').collect::<Vec<_>>()[..] {
+            let e: usize = e.parse().unwrap();
+            let t: f64 = t.parse().unwrap();
+            if e > 500 {
+                doubled.push(format!("input,{},{t:.10}", e + 1));
+                continue;
+            }
+            doubled.push(l.to_string());
+            if e == 500 {
+                doubled.push(format!("input,501,{:.10}", t + 1e-6));
+            }
+            continue;
+        }
+        doubled.push(l.to_string());
+    }
+    let e = EncoderEdges::parse(Path::new("d.csv"), &(doubled.join("\n") + "\n")).unwrap_err();
+    assert!(
+        e.message.contains("input edge 501 comes 1.0000e-6 s"),
+        "{e}"
+    );
+    assert!(e.message.contains("an extra (doubled) pulse"), "{e}");
+    // The record itself passes.
+    assert!(EncoderEdges::parse(Path::new("v6.csv"), &text).is_ok());
+}

@@ -239,6 +239,31 @@ impl EncoderEdges {
                     .at(t_col));
                 }
             }
+            // A missed or doubled pulse shifts every later angle by a line pitch (one missed
+            // pulse in 3600 lines: 360 arcsec steps, RMS 3.3 -> 104 arcsec on v6): compare each
+            // interval with the one before it (speed changes by far less between two edges).
+            if let [.., a, b] = times[..] {
+                let (before, now) = (b - a, time - b);
+                let r = limits::PULSE_INTERVAL_RATIO;
+                if now > r * before || now * r < before {
+                    let what = if now > before {
+                        format!("about {:.0} pulse(s) missing", (now / before).round() - 1.0)
+                    } else {
+                        "an extra (doubled) pulse".to_string()
+                    };
+                    return Err(FormatError::new(
+                        path,
+                        ln,
+                        format!(
+                            "time_s: {shaft} edge {edge} comes {now:.4e} s after the previous \
+                             one, {ratio:.2}x the interval before it ({before:.4e} s): {what}; \
+                             repair the record or cut it before this edge",
+                            ratio = now / before
+                        ),
+                    )
+                    .at(t_col));
+                }
+            }
             times.push(time);
         }
         for (v, shaft) in [(&input_s, "input"), (&output_s, "output")] {

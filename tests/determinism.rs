@@ -49,6 +49,7 @@ fn plate_cquad4_modes_independent_of_thread_count() {
     let (dl, ds, n) = thread_difference("tests/golden/peer/decks/plate_cquad4_103.bdf");
     eprintln!("plate: {n} modes, eigenvalue rel diff {dl:e}, shape diff {ds:e}");
     assert!(dl <= 1e-12, "eigenvalues differ by {dl:e} relative");
+    assert!(ds <= 1e-12, "mode shapes differ by {ds:e}");
 }
 
 /// Peer deck block_chexa_103 (CHEXA block, 6 modes).
@@ -57,4 +58,5 @@ fn block_chexa_modes_independent_of_thread_count() {
     let (dl, ds, n) = thread_difference("tests/golden/peer/decks/block_chexa_103.bdf");
     eprintln!("block: {n} modes, eigenvalue rel diff {dl:e}, shape diff {ds:e}");
     assert!(dl <= 1e-12, "eigenvalues differ by {dl:e} relative");
+    assert!(ds <= 1e-12, "mode shapes differ by {ds:e}");
 }

@@ -370,30 +370,6 @@ fn run_nonlinear(
             label: sc.label.clone(),
             ..Default::default()
         };
-        for (what, g) in [
-            ("applied load", &r.p_g),
-            ("displacement", &r.u_g),
-            ("SPC force", &r.q_g),
-        ] {
-            if let Some((n, c, v)) = crate::solvers::statics::first_non_finite_g(model, dofs, g) {
-                return Err(vec![Diagnostic::error(
-                    if what == "displacement" {
-                        "E3022"
-                    } else {
-                        "E3023"
-                    },
-                    format!(
-                        "subcase {}: the {what} of GRID {} component {} is {v}: the gap \
-                         solution overflows double precision (largest |P| {:.3e})",
-                        sc.id,
-                        model.node(n).id,
-                        c + 1,
-                        crate::solvers::statics::max_abs(&r.p_g)
-                    ),
-                )
-                .with_span_opt(model.node(n).span)]);
-            }
-        }
         grid_outputs(model, dofs, sc, &r.u_g, &r.q_g, &mut out);
         balance(model, dofs, &r.p_g, &r.q_g, &r.ground_g, &mut out)?;
         out.residual = Some(r.residual);

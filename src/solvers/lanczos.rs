@@ -883,22 +883,28 @@ fn massless_mechanisms(
         return Ok((None, Vec::new(), first));
     }
     let (pattern, kd) = (k.pattern, k.diagonal());
+    // K's scale, for a held equation whose diagonal is zero (it would stay singular).
+    let k_scale = kd.iter().fold(0.0f64, |a, x| a.max(x.abs())).max(1.0);
+    let mut is_held = vec![false; pattern.n()];
     let mut held: Vec<usize> = Vec::new();
     let mut vals: Option<Vec<f64>> = None;
     let mut f = first;
     // Each pass holds every round-off pivot found; a mechanism hidden behind another shows
     // after the refactorization (at most a few passes in practice).
     for _ in 0..8 {
+        // On a massless equation K - sigma M is K: its pivot is round-off against K_jj.
         let new: Vec<usize> = f
             .pivots_by_equation()
             .filter(|&(j, d)| {
-                md[j] == 0.0 && d.abs() <= MECHANISM_PIVOT * (kd[j] - sigma * md[j]).abs()
+                md[j] == 0.0 && !is_held[j] && d.abs() <= MECHANISM_PIVOT * kd[j].abs()
             })
             .map(|(j, _)| j)
-            .filter(|j| !held.contains(j))
             .collect();
         if new.is_empty() {
             break;
+        }
+        for &j in &new {
+            is_held[j] = true;
         }
         held.extend(&new);
         let v = vals.get_or_insert_with(|| k.values.to_vec());
@@ -906,16 +912,15 @@ fn massless_mechanisms(
         for c in 0..pattern.n() {
             for p in cp[c]..cp[c + 1] {
                 let r = ri[p];
-                if r != c && (held.contains(&r) || held.contains(&c)) {
+                if r != c && (is_held[r] || is_held[c]) {
                     v[p] = 0.0;
                 }
             }
         }
-        // A held equation whose diagonal is zero would stay singular: give it K's scale.
         for &j in &new {
             let pd = pattern.diag_position(j);
             if v[pd] <= 0.0 {
-                v[pd] = kd.iter().fold(0.0f64, |a, x| a.max(x.abs())).max(1.0);
+                v[pd] = k_scale;
             }
         }
         let kf = SymCsc { pattern, values: v };

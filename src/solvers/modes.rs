@@ -417,21 +417,6 @@ pub fn solve_model_with(
     })
 }
 
-/// "GRID g component c" of a free-set equation, with the grid's span.
-fn equation_location(
-    model: &Model,
-    dofs: &DofMap,
-    eq: usize,
-) -> (String, Option<crate::diag::Span>) {
-    match dofs.node_of_eq(eq) {
-        Some((n, c)) => (
-            format!("GRID {} component {}", model.node(n).id, c + 1),
-            model.node(n).span,
-        ),
-        None => (format!("free equation {eq}"), None),
-    }
-}
-
 /// Where a subcase's modal request comes from: "subcase 1 (METHOD = 10, EIGRL 10)".
 fn request_location(subcase: &Subcase) -> String {
     match subcase.method {
@@ -470,7 +455,7 @@ fn modes_diag(model: &Model, dofs: &DofMap, subcase: &Subcase, e: ModesError) ->
         ModesError::Eigen(EigenError::Negative { count, equation }) => {
             let (what, span) = match equation {
                 Some(eq) => {
-                    let (w, s) = equation_location(model, dofs, eq);
+                    let (w, s) = super::equation_location(model, dofs, eq);
                     (format!(", the first negative pivot at {w}"), s)
                 }
                 None => (String::new(), None),
@@ -521,7 +506,7 @@ fn mechanism_warning(
     let names: Vec<String> = eqs
         .iter()
         .take(10)
-        .map(|&e| equation_location(model, dofs, e).0)
+        .map(|&e| super::equation_location(model, dofs, e).0)
         .collect();
     let more = if eqs.len() > 10 {
         format!(" and {} more", eqs.len() - 10)
@@ -538,7 +523,7 @@ fn mechanism_warning(
                 names.join(", ")
             ),
         )
-        .with_span_opt(equation_location(model, dofs, first).1)
+        .with_span_opt(super::equation_location(model, dofs, first).1)
         .with_help(
             "a line of CBAR/CBEAM with lumped mass has no torsional inertia, so its rotation about its own axis is massless: PARAM,COUPMASS,1 (consistent mass, torsional inertia) gives it its rigid-body mode",
         ),

@@ -961,12 +961,13 @@ fn solve_impl(
         }
         let mut q_g = vec![0.0; n_g];
         let mut res: f64 = 0.0;
-        let pmax = p_g.iter().fold(0.0f64, |a, v| a.max(v.abs()));
-        let fmax = f_int.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        // NaN-propagating maxima (as in statics): a NaN residual must not read as 0.
+        let pmax = super::statics::max_abs(&p_g);
+        let fmax = super::statics::max_abs(&f_int);
         for g in 0..n_g {
             match dofs.state_g(g) {
                 DofState::Fixed { .. } => q_g[g] = f_int[g] - p_g[g],
-                DofState::Free(_) => res = res.max((f_int[g] - p_g[g]).abs()),
+                DofState::Free(_) => res = super::statics::nan_max(res, (f_int[g] - p_g[g]).abs()),
             }
         }
         let grounded = |e: &crate::model::Element| matches!(e.kind, ElementKind::Spring { dofs: [a, b], .. } if a.is_none() || b.is_none());
@@ -983,6 +984,27 @@ fn solve_impl(
             ground_g.iter_mut().zip(&y).for_each(|(g, y)| *g = -y);
         }
         timing.solve += t2.elapsed().as_secs_f64();
+        // Checked here, where the gap solution is made, like the linear statics.
+        for (code, what, g) in [
+            ("E3023", "applied load", &p_g),
+            ("E3022", "displacement", &u_g),
+            ("E3023", "SPC force", &q_g),
+        ] {
+            if let Some((n, c, v)) = super::statics::first_non_finite_g(model, dofs, g) {
+                return Err(vec![Diagnostic::error(
+                    code,
+                    format!(
+                        "subcase {}: the {what} of GRID {} component {} is {v}: the gap \
+                         solution overflows double precision (largest |P| {:.3e})",
+                        sc.id,
+                        model.node(n).id,
+                        c + 1,
+                        pmax
+                    ),
+                )
+                .with_span_opt(model.node(n).span)]);
+            }
+        }
         results.push(NonlinearResult {
             subcase: sc.id,
             system: systems.len() - 1,

@@ -285,13 +285,6 @@ pub fn diagonal_extremes(pattern: &Pattern, kvals: &[f64]) -> Option<(DiagEntry,
     lo.zip(hi)
 }
 
-fn eq_name(model: &Model, dofs: &DofMap, eq: usize) -> String {
-    match dofs.node_of_eq(eq) {
-        Some((n, c)) => format!("GRID {} component {}", model.node(n).id, c + 1),
-        None => format!("equation {eq}"),
-    }
-}
-
 /// W3003 when the diagonal stiffness spans more than [`DIAGONAL_RATIO_WARN`].
 fn diagonal_ratio_warning(
     model: &Model,
@@ -306,12 +299,12 @@ fn diagonal_ratio_warning(
                 "the diagonal stiffness spans a ratio of {ratio:.3e}: {lo:.3e} at {} to {hi:.3e} \
                  at {}; double precision leaves about {:.0} significant digit(s) in the soft \
                  equations",
-                eq_name(model, dofs, lo_eq),
-                eq_name(model, dofs, hi_eq),
+                super::equation_location(model, dofs, lo_eq).0,
+                super::equation_location(model, dofs, hi_eq).0,
                 (16.0 - ratio.log10()).max(0.0)
             ),
         )
-        .with_span_opt(dofs.node_of_eq(lo_eq).and_then(|(n, _)| model.node(n).span))
+        .with_span_opt(super::equation_location(model, dofs, lo_eq).1)
         .with_help(
             "check the units and magnitudes of moduli, spring and gap stiffnesses near the two \
              grids (a penalty stiffness 1e8 x the structure's is usually enough)",
@@ -394,8 +387,8 @@ fn non_finite_solution(
     if let Some(((le, lo), (he, hi))) = diag {
         d = d.with_note(format!(
             "stiffness diagonal from {lo:.3e} at {} to {hi:.3e} at {} (ratio {:.3e})",
-            eq_name(model, dofs, le),
-            eq_name(model, dofs, he),
+            super::equation_location(model, dofs, le).0,
+            super::equation_location(model, dofs, he).0,
             hi / lo
         ));
     }
@@ -431,25 +424,22 @@ fn non_finite_recovered(
 pub fn factor_diag(model: &Model, dofs: &DofMap, e: FactorError) -> Diagnostic {
     match e {
         FactorError::NotPositiveDefinite { equation } => {
-            let (what, help) = match dofs.node_of_eq(equation) {
-                Some((n, c)) => (
-                    format!("GRID {} component {}", model.node(n).id, c + 1),
+            let (what, span) = super::equation_location(model, dofs, equation);
+            let help = match dofs.node_of_eq(equation) {
+                Some((_, c)) => {
                     if c >= 3 {
                         "a rotation without stiffness: grids connected only to solids need SPC on 456 (or PARAM,AUTOSPC,YES); otherwise look for a mechanism"
                     } else {
                         "the structure can move without resistance here: add supports (SPC) against rigid-body motion, or check for a mechanism (released pin flags, a disconnected part)"
-                    },
-                ),
-                None => (format!("equation {equation}"), "check the constraints"),
+                    }
+                }
+                None => "check the constraints",
             };
             Diagnostic::error(
                 "E3001",
                 format!("stiffness matrix is singular (not positive definite) at {what}"),
             )
-            .with_span_opt(
-                dofs.node_of_eq(equation)
-                    .and_then(|(n, _)| model.node(n).span),
-            )
+            .with_span_opt(span)
             .with_help(help)
         }
         FactorError::Other(msg) => {
